@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.16)
+
+# The version lives in package.xml only, so ROS tooling and CMake never disagree.
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/package.xml" PCL_IPD_PACKAGE_XML)
+string(REGEX MATCH "<version>([0-9]+\\.[0-9]+\\.[0-9]+)</version>" _ "${PCL_IPD_PACKAGE_XML}")
+project(pcl_ipd VERSION ${CMAKE_MATCH_1} LANGUAGES C CXX) # C: FindMPI, see cmake/PclIpdDependencies.cmake
+
+option(PCL_IPD_BUILD_TESTS "Build the unit tests" ON)
+option(PCL_IPD_BUILD_APPS "Build the command-line programs" ON)
+option(PCL_IPD_BUILD_BENCH "Build the benchmark program" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(PclIpdDependencies)
+
+# --- the library -------------------------------------------------------------------------
+add_library(pcl_ipd SHARED
+  src/engine/neighbourhood.cpp
+  src/engine/mesh_state.cpp
+  src/engine/influence_region.cpp
+  src/engine/energy.cpp
+  src/engine/triangle_grid.cpp
+  src/engine/integrity.cpp
+  src/engine/grower.cpp
+  src/engine/hole_filler.cpp
+  src/engine/triangulate.cpp
+  src/improved_ipd.cpp
+)
+add_library(pcl_ipd::pcl_ipd ALIAS pcl_ipd)
+target_include_directories(pcl_ipd
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>
+  PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(pcl_ipd SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_link_libraries(pcl_ipd PUBLIC ${PCL_IPD_PCL_LIBRARIES})
+target_compile_options(pcl_ipd PRIVATE ${PCL_IPD_WARNINGS})
+if(OpenMP_CXX_FOUND)
+  # Only the kNN queries run in parallel; results do not depend on the thread count.
+  target_link_libraries(pcl_ipd PRIVATE OpenMP::OpenMP_CXX)
+endif()
+set_target_properties(pcl_ipd PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+if(PCL_IPD_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(PCL_IPD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(PCL_IPD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+include(PclIpdInstall)

@@ -1,0 +1,108 @@
+#pragma once
+/// \file types.h
+/// \brief Parameters, results and callbacks of the improved IPD engine (no PCL types here).
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pcl_ipd {
+
+/// \brief How candidates of an active edge are ranked.
+enum class EnergyMode : std::uint8_t {
+  /// Seed paper eq. (8): E' = S * 4 cot(angle at the candidate). Prefers obtuse candidates.
+  Literal = 0,
+  /// E' with cot(angle/2): positive, keeps "minimum length" for obtuse candidates too.
+  HalfAngle = 1,
+};
+
+/// \brief State of one input point after (or during) a run; the GP3 states, plus FIXED.
+enum class PointState : std::uint8_t {
+  None = 0,     ///< not part of the input: outside the indices, non-finite, or a duplicate
+  Free = 1,     ///< usable but not used by any triangle
+  Front = 2,    ///< on an active edge (only seen in cancelled runs and while growing)
+  Boundary = 3, ///< on a boundary loop of the finished mesh
+  Fixed = 4,    ///< interior: its fan of triangles is closed
+};
+
+/// \brief Every tunable of the algorithm, with the paper's defaults.
+struct Parameters {
+  /// k of the k-nearest-neighbour lists (paper: 20..50, 30 in all its experiments).
+  int k_nearest = 30;
+  /// Opening angle theta of faces F2/F3, radians, in [0, pi/2) (paper: 45 degrees).
+  double theta = M_PI / 4.0;
+  /// Candidate ranking.
+  EnergyMode energy = EnergyMode::Literal;
+  /// Candidates whose triangle has a smaller angle are never taken (degeneracy guard), radians.
+  double min_triangle_angle = 1.0 * M_PI / 180.0;
+  /// Largest angle between the normals of a new triangle and each mesh triangle it shares an
+  /// edge with, radians, in (0, pi/2]. F1 alone allows anything below pi/2; a tighter bound keeps
+  /// noisy or thin parts from folding the surface over.
+  double max_normal_deviation = 75.0 * M_PI / 180.0;
+  /// How often boundary edges are tried again after the mesh around them has grown.
+  int retry_passes = 2;
+  /// Boundary loops with at most this many edges are closed by ear clipping (0: off).
+  int max_hole_edges = 8;
+  /// The seed triangle of a component is oriented so that its normal agrees with this axis.
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  /// When normals are supplied, use them to orient seed triangles.
+  bool use_input_normals = true;
+};
+
+/// \brief What a progress callback is told.
+struct Progress {
+  const char* stage = "";   ///< "neighbours", "growth", "holes"
+  std::size_t done = 0;     ///< points used so far (growth) or points processed (neighbours)
+  std::size_t total = 0;    ///< usable points
+  std::size_t triangles = 0;
+};
+
+/// \brief Return false to cancel the run; the result then holds a consistent partial mesh.
+using ProgressCallback = std::function<bool(const Progress&)>;
+
+/// \brief Receives growth events, for viewers and debugging. All indices are engine-local.
+class GrowthObserver {
+public:
+  virtual ~GrowthObserver() = default;
+  /// A new component starts with this seed triangle (already oriented).
+  virtual void seed(int /*component*/, const std::array<int, 3>& /*triangle*/) {}
+  /// A triangle was added while processing active edge from -> to.
+  virtual void triangle(const std::array<int, 3>& /*triangle*/, int /*from*/, int /*to*/) {}
+  /// The directed front edge from -> to found no candidate and became a boundary edge.
+  virtual void boundary(int /*from*/, int /*to*/) {}
+  /// The component finished growing.
+  virtual void componentDone(int /*component*/) {}
+};
+
+/// \brief Wall time per stage, seconds.
+struct StageTimes {
+  double neighbours = 0; ///< kNN queries (filled by the caller that runs them)
+  double preparation = 0; ///< cleaning lists, duplicates, spacing, normalisation
+  double growth = 0;
+  double holes = 0;
+  double output = 0; ///< loops, states, conversion back (partly filled by the caller)
+};
+
+/// \brief Everything a run produces. Vertex indices refer to the engine's input arrays.
+struct Result {
+  std::vector<std::array<int, 3>> triangles; ///< counter-clockwise about the outward normal
+  std::vector<PointState> states;            ///< one per input point
+  std::vector<int> part_ids;                 ///< component per input point, -1 when unused
+  std::vector<std::vector<int>> boundary_loops; ///< each loop ordered along the front direction
+  int components = 0;
+  std::size_t duplicates = 0;    ///< points dropped as exact or near duplicates
+  std::size_t holes_filled = 0;  ///< loops closed by ear clipping
+  double mean_spacing = 0;       ///< median nearest-neighbour distance, input units
+  bool cancelled = false;
+  bool ok = false;               ///< false when the input could not be triangulated at all
+  std::string message;           ///< why nothing (or only part) was produced, if so
+  std::vector<std::string> warnings; ///< things the caller should tell the user
+  StageTimes times;
+};
+
+} // namespace pcl_ipd

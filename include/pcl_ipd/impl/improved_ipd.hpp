@@ -1,0 +1,252 @@
+#ifndef PCL_IPD_IMPL_IMPROVED_IPD_HPP_
+#define PCL_IPD_IMPL_IMPROVED_IPD_HPP_
+
+#include <pcl_ipd/engine/triangulate.h>
+#include <pcl_ipd/improved_ipd.h>
+
+#include <pcl/common/point_tests.h>
+#include <pcl/conversions.h>
+#include <pcl/console/print.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <memory>
+
+namespace pcl_ipd {
+namespace detail {
+
+/// Forwards growth events with engine-local indices translated to input-cloud indices.
+class CloudIndexObserver : public GrowthObserver {
+public:
+  CloudIndexObserver(GrowthObserver& target, const pcl::Indices& cloud_index)
+      : target_(target), map_(cloud_index) {}
+  void seed(int component, const std::array<int, 3>& t) override {
+    target_.seed(component, map(t));
+  }
+  void triangle(const std::array<int, 3>& t, int from, int to) override {
+    target_.triangle(map(t), map(from), map(to));
+  }
+  void boundary(int from, int to) override { target_.boundary(map(from), map(to)); }
+  void componentDone(int component) override { target_.componentDone(component); }
+
+private:
+  int map(int v) const { return v < 0 ? v : static_cast<int>(map_[v]); }
+  std::array<int, 3> map(const std::array<int, 3>& t) const {
+    return {map(t[0]), map(t[1]), map(t[2])};
+  }
+  GrowthObserver& target_;
+  const pcl::Indices& map_;
+};
+
+} // namespace detail
+} // namespace pcl_ipd
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::clearOutputs() {
+  usable_.clear();
+  const std::size_t n = input_ ? input_->size() : 0;
+  point_states_.assign(n, static_cast<int>(pcl_ipd::PointState::None));
+  part_ids_.assign(n, -1);
+  boundary_loops_.clear();
+  summary_ = pcl_ipd::Result();
+}
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::reconstruct(pcl::PolygonMesh& output) {
+  output.polygons.clear();
+  // The base class reads input_->header before checking input_; a null cloud must not crash.
+  if (!input_) {
+    PCL_ERROR("[pcl::%s::reconstruct] No input cloud was given.\n", getClassName().c_str());
+    output.cloud = pcl::PCLPointCloud2();
+    clearOutputs();
+    summary_.message = "no input cloud";
+    return;
+  }
+  output.header = input_->header;
+  pcl::toPCLPointCloud2(*input_, output.cloud);
+  performReconstruction(output);
+}
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::reconstruct(std::vector<pcl::Vertices>& polygons) {
+  polygons.clear();
+  if (!input_) {
+    PCL_ERROR("[pcl::%s::reconstruct] No input cloud was given.\n", getClassName().c_str());
+    clearOutputs();
+    summary_.message = "no input cloud";
+    return;
+  }
+  performReconstruction(polygons);
+}
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::performReconstruction(pcl::PolygonMesh& output) {
+  performReconstruction(output.polygons);
+}
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::performReconstruction(std::vector<pcl::Vertices>& polygons) {
+  polygons.clear();
+  clearOutputs();
+  if (!prepare()) return;
+  run(polygons);
+  deinitCompute();
+}
+
+template <typename PointInT>
+bool pcl::ImprovedIPD<PointInT>::prepare() {
+  const std::string class_name = getClassName();
+  const char* name = class_name.c_str();
+  if (!initCompute()) {
+    PCL_ERROR("[pcl::%s::reconstruct] Invalid input cloud or indices.\n", name);
+    summary_.message = "invalid input cloud or indices";
+    return false;
+  }
+  const std::string bad = pcl_ipd::validateParameters(params_);
+  if (!bad.empty()) {
+    PCL_ERROR("[pcl::%s::reconstruct] %s.\n", name, bad.c_str());
+    summary_.message = bad;
+    deinitCompute();
+    return false;
+  }
+  usable_.reserve(indices_->size());
+  std::size_t invalid = 0;
+  for (const auto idx : *indices_) {
+    if (idx < 0 || static_cast<std::size_t>(idx) >= input_->size() ||
+        !pcl::isXYZFinite((*input_)[idx]))
+      ++invalid;
+    else
+      usable_.push_back(idx);
+  }
+  if (invalid > 0)
+    PCL_WARN("[pcl::%s::reconstruct] %zu points with non-finite coordinates or invalid indices "
+             "were ignored.\n",
+             name, invalid);
+  if (usable_.size() < 3) {
+    PCL_ERROR("[pcl::%s::reconstruct] Need at least 3 finite points, got %zu.\n", name,
+              usable_.size());
+    summary_.message = "fewer than three finite points";
+    deinitCompute();
+    return false;
+  }
+  return true;
+}
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
+  const std::string class_name = getClassName();
+  const char* name = class_name.c_str();
+  const auto start = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(usable_.size());
+
+  // kNN from the user's search object; organised clouds get a k-d tree too, because the
+  // organised search only approximates kNN. A few extra neighbours make up for duplicates.
+  if (!tree_) tree_.reset(new pcl::search::KdTree<PointInT>(false));
+  tree_->setInputCloud(input_, pcl::IndicesConstPtr(new pcl::Indices(usable_)));
+  const int stride = std::min(params_.k_nearest + 5, n);
+  if (params_.k_nearest > n - 1)
+    PCL_WARN("[pcl::%s::reconstruct] k = %d is larger than the %d other points; using %d.\n", name,
+             params_.k_nearest, n - 1, n - 1);
+
+  std::vector<int> local(input_->size(), -1);
+  for (int p = 0; p < n; ++p) local[usable_[p]] = p;
+  std::vector<Eigen::Vector3d> points(n);
+  for (int p = 0; p < n; ++p) points[p] = (*input_)[usable_[p]].getVector3fMap().template cast<double>();
+
+  std::vector<int> neighbours(static_cast<std::size_t>(n) * stride, -1);
+  bool cancelled = false;
+  constexpr int kChunk = 16384;
+  for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
+    const int end = std::min(n, begin + kChunk);
+#pragma omp parallel for schedule(static)
+    for (int p = begin; p < end; ++p) {
+      pcl::Indices nn;
+      std::vector<float> d2;
+      tree_->nearestKSearch((*input_)[usable_[p]], stride, nn, d2);
+      int* dst = neighbours.data() + static_cast<std::size_t>(p) * stride;
+      const int m = std::min<int>(stride, static_cast<int>(nn.size()));
+      for (int e = 0; e < m; ++e)
+        dst[e] = (nn[e] >= 0 && static_cast<std::size_t>(nn[e]) < local.size()) ? local[nn[e]] : -1;
+    }
+    if (progress_) {
+      pcl_ipd::Progress pr;
+      pr.stage = "neighbours";
+      pr.done = static_cast<std::size_t>(end);
+      pr.total = static_cast<std::size_t>(n);
+      cancelled = !progress_(pr);
+    }
+  }
+  const double neighbour_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (cancelled) {
+    PCL_WARN("[pcl::%s::reconstruct] Cancelled while searching neighbours.\n", name);
+    summary_.cancelled = true;
+    summary_.message = "cancelled by the progress callback";
+    summary_.times.neighbours = neighbour_time;
+    return;
+  }
+
+  std::vector<Eigen::Vector3d> normals;
+  pcl_ipd::EngineInput in;
+  in.points = &points;
+  in.neighbours = &neighbours;
+  in.stride = stride;
+  if constexpr (pcl::traits::has_normal_v<PointInT>) {
+    if (params_.use_input_normals) {
+      normals.resize(n);
+      for (int p = 0; p < n; ++p)
+        normals[p] = (*input_)[usable_[p]].getNormalVector3fMap().template cast<double>();
+      in.normals = &normals;
+    }
+  }
+  pcl_ipd::EngineCallbacks callbacks;
+  callbacks.progress = progress_;
+  std::unique_ptr<pcl_ipd::detail::CloudIndexObserver> mapped;
+  if (observer_) {
+    mapped.reset(new pcl_ipd::detail::CloudIndexObserver(*observer_, usable_));
+    callbacks.observer = mapped.get();
+  }
+
+  pcl_ipd::Result result = pcl_ipd::triangulate(in, params_, callbacks);
+  const auto out_start = std::chrono::steady_clock::now();
+
+  for (const auto& w : result.warnings) PCL_WARN("[pcl::%s::reconstruct] %s.\n", name, w.c_str());
+  if (result.cancelled)
+    PCL_WARN("[pcl::%s::reconstruct] %s.\n", name, result.message.c_str());
+  else if (!result.ok)
+    PCL_ERROR("[pcl::%s::reconstruct] %s.\n", name, result.message.c_str());
+
+  polygons.resize(result.triangles.size());
+  for (std::size_t t = 0; t < result.triangles.size(); ++t) {
+    auto& v = polygons[t].vertices;
+    v.resize(3);
+    for (int s = 0; s < 3; ++s) v[s] = static_cast<std::uint32_t>(usable_[result.triangles[t][s]]);
+  }
+  for (int p = 0; p < n; ++p) {
+    point_states_[usable_[p]] = static_cast<int>(result.states[p]);
+    part_ids_[usable_[p]] = result.part_ids[p];
+  }
+  boundary_loops_.reserve(result.boundary_loops.size());
+  for (const auto& loop : result.boundary_loops) {
+    pcl::Indices l(loop.size());
+    for (std::size_t a = 0; a < loop.size(); ++a) l[a] = usable_[loop[a]];
+    boundary_loops_.push_back(std::move(l));
+  }
+  // Keep the summary small: the triangles and per-point arrays now live in the PCL outputs.
+  result.triangles.clear();
+  result.triangles.shrink_to_fit();
+  result.states.clear();
+  result.part_ids.clear();
+  result.boundary_loops.clear();
+  summary_ = std::move(result);
+  summary_.times.neighbours = neighbour_time;
+  summary_.times.output +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - out_start).count();
+}
+
+#define PCL_INSTANTIATE_ImprovedIPD(T) template class PCL_EXPORTS pcl::ImprovedIPD<T>;
+
+#endif // PCL_IPD_IMPL_IMPROVED_IPD_HPP_

@@ -1,0 +1,134 @@
+#pragma once
+/// \file improved_ipd.h
+/// \brief pcl::ImprovedIPD: improved intrinsic-property-driven triangulation (Long, Zhao et al.,
+/// MINES 2009) of unorganized points, as a pcl::MeshConstruction.
+
+#include <pcl_ipd/engine/types.h>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/Vertices.h>
+#include <pcl/surface/reconstruction.h>
+
+#include <string>
+#include <vector>
+
+namespace pcl {
+
+/** \brief Region-growing triangulation that interpolates the input points.
+ *
+ * Needs no normals: from a seed triangle at the topmost point it grows a consistently oriented,
+ * edge- and vertex-manifold mesh, picking for every active edge the candidate of its open
+ * influence region (faces F1, F2, F3, angle theta) with the lowest energy E' that keeps the mesh
+ * free of self-intersections. Further connected components are seeded in turn.
+ *
+ * Polygon indices always refer to the input cloud (also when setIndices() selects a subset), so
+ * they index output.cloud of reconstruct(pcl::PolygonMesh&). Per-point outputs are sized like
+ * the input cloud.
+ */
+template <typename PointInT>
+class ImprovedIPD : public MeshConstruction<PointInT> {
+public:
+  using Ptr = shared_ptr<ImprovedIPD<PointInT>>;
+  using ConstPtr = shared_ptr<const ImprovedIPD<PointInT>>;
+
+  using MeshConstruction<PointInT>::tree_;
+  using MeshConstruction<PointInT>::input_;
+  using MeshConstruction<PointInT>::indices_;
+  using MeshConstruction<PointInT>::initCompute;
+  using MeshConstruction<PointInT>::deinitCompute;
+
+  using PointCloudIn = pcl::PointCloud<PointInT>;
+  using PointCloudInConstPtr = typename PointCloudIn::ConstPtr;
+
+  ImprovedIPD() = default;
+
+  /** \brief Number of nearest neighbours searched per point (paper: 20..50; default 30). */
+  void setKNearest(int k) { params_.k_nearest = k; }
+  int getKNearest() const { return params_.k_nearest; }
+
+  /** \brief Opening angle theta of faces F2/F3 in radians, in [0, pi/2) (default pi/4). */
+  void setTheta(double theta) { params_.theta = theta; }
+  double getTheta() const { return params_.theta; }
+
+  /** \brief Candidate ranking: the paper's eq. (8) (default) or its half-angle variant. */
+  void setEnergyMode(pcl_ipd::EnergyMode mode) { params_.energy = mode; }
+  pcl_ipd::EnergyMode getEnergyMode() const { return params_.energy; }
+
+  /** \brief Triangles with a smaller angle are never made, radians (default 1 degree). */
+  void setMinimumTriangleAngle(double angle) { params_.min_triangle_angle = angle; }
+  double getMinimumTriangleAngle() const { return params_.min_triangle_angle; }
+
+  /** \brief Largest angle between a new triangle's normal and its neighbours', radians, in
+   * (0, pi/2] (default 75 degrees; pi/2 is the paper's bare F1 test). */
+  void setMaximumNormalDeviation(double angle) { params_.max_normal_deviation = angle; }
+  double getMaximumNormalDeviation() const { return params_.max_normal_deviation; }
+
+  /** \brief How often boundary edges are retried once the mesh has grown (default 2). */
+  void setRetryPasses(int passes) { params_.retry_passes = passes; }
+  int getRetryPasses() const { return params_.retry_passes; }
+
+  /** \brief Boundary loops of at most this many edges are closed (default 8; 0 keeps all). */
+  void setMaximumHoleEdges(int edges) { params_.max_hole_edges = edges; }
+  int getMaximumHoleEdges() const { return params_.max_hole_edges; }
+
+  /** \brief Axis that the seed triangle of each component faces (default +z, as the paper). */
+  void setUpAxis(const Eigen::Vector3d& up) { params_.up = up; }
+  Eigen::Vector3d getUpAxis() const { return params_.up; }
+
+  /** \brief Orient seed triangles by the input normals when PointInT has them (default on). */
+  void setUseInputNormals(bool use) { params_.use_input_normals = use; }
+  bool getUseInputNormals() const { return params_.use_input_normals; }
+
+  /** \brief All parameters at once. */
+  void setParameters(const pcl_ipd::Parameters& params) { params_ = params; }
+  const pcl_ipd::Parameters& getParameters() const { return params_; }
+
+  /** \brief Called during the run; return false from it to cancel (a partial mesh results). */
+  void setProgressCallback(pcl_ipd::ProgressCallback callback) { progress_ = std::move(callback); }
+
+  /** \brief Receives every growth event, with indices into the input cloud (may be null). */
+  void setGrowthObserver(pcl_ipd::GrowthObserver* observer) { observer_ = observer; }
+
+  void reconstruct(pcl::PolygonMesh& output) override;
+  void reconstruct(std::vector<pcl::Vertices>& polygons) override;
+
+  /** \brief Per input point: a pcl_ipd::PointState value as int (GP3's getPointStates style). */
+  std::vector<int> getPointStates() const { return point_states_; }
+  /** \brief Per input point: its connected component, or -1 when no triangle uses it. */
+  std::vector<int> getPartIDs() const { return part_ids_; }
+  /** \brief Boundary loops of the last mesh as ordered input-cloud indices. */
+  std::vector<pcl::Indices> getBoundaryLoops() const { return boundary_loops_; }
+  /** \brief Number of connected components of the last mesh. */
+  int getNumberOfComponents() const { return summary_.components; }
+  /** \brief True when the last run was cancelled through the progress callback. */
+  bool wasCancelled() const { return summary_.cancelled; }
+  /** \brief Counts, timings and messages of the last run (triangles are not kept here). */
+  const pcl_ipd::Result& getRunSummary() const { return summary_; }
+
+protected:
+  void performReconstruction(pcl::PolygonMesh& output) override;
+  void performReconstruction(std::vector<pcl::Vertices>& polygons) override;
+  std::string getClassName() const override { return "ImprovedIPD"; }
+
+private:
+  /** \brief Shared body of both reconstruct() overloads; false when nothing could be done. */
+  bool prepare();
+  void run(std::vector<pcl::Vertices>& polygons);
+  void clearOutputs();
+
+  pcl_ipd::Parameters params_;
+  pcl_ipd::ProgressCallback progress_;
+  pcl_ipd::GrowthObserver* observer_ = nullptr;
+
+  pcl::Indices usable_;   ///< cloud indices of the finite points among indices_
+  std::vector<int> point_states_;
+  std::vector<int> part_ids_;
+  std::vector<pcl::Indices> boundary_loops_;
+  pcl_ipd::Result summary_;
+};
+
+} // namespace pcl
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_ipd/impl/improved_ipd.hpp>
+#endif

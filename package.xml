@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>pcl_ipd</name>
+  <version>0.1.0</version>
+  <description>
+    Improved intrinsic-property-driven (IPD) region-growing triangulation of unorganized point
+    clouds (Long, Zhao et al., MINES 2009) as a PCL MeshConstruction: a consistently oriented,
+    manifold triangle mesh from points alone, with a reconstruction CLI.
+  </description>
+  <maintainer email="dev@pcl-ipd.invalid">pcl_ipd developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>cmake</buildtool_depend>
+
+  <depend>libpcl-all-dev</depend>
+  <depend>eigen</depend>
+  <depend>boost</depend>
+  <depend>libflann-dev</depend>
+  <depend>libvtk9-dev</depend>
+
+  <test_depend>gtest</test_depend>
+
+  <export>
+    <build_type>cmake</build_type>
+  </export>
+</package>

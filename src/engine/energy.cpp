@@ -1,0 +1,43 @@
+#include "engine/energy.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcl_ipd {
+namespace detail {
+
+double seedEnergy(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+  const double pq = (q - p).squaredNorm(), pr = (r - p).squaredNorm(), qr = (r - q).squaredNorm();
+  const double area = 0.5 * (q - p).cross(r - p).norm();
+  if (!(area > 0)) return std::numeric_limits<double>::infinity();
+  return (pq + pr + qr) * (pr + qr - pq) / area;
+}
+
+double candidateEnergy(const Eigen::Vector3d& pi, const Eigen::Vector3d& pj,
+                       const Eigen::Vector3d& pg, EnergyMode mode) {
+  const double ij = (pj - pi).squaredNorm(), ig = (pg - pi).squaredNorm(),
+               jg = (pg - pj).squaredNorm();
+  const double area = 0.5 * (pj - pi).cross(pg - pi).norm();
+  if (!(area > 0)) return std::numeric_limits<double>::infinity();
+  const double sum = ij + ig + jg;
+  if (mode == EnergyMode::HalfAngle) {
+    const double s = std::sqrt(ig) + std::sqrt(jg);
+    return sum * (s * s - ij) / area;
+  }
+  return sum * (ig + jg - ij) / area;
+}
+
+double sinMinAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const double ab = (b - a).norm(), bc = (c - b).norm(), ca = (a - c).norm();
+  const double twice_area = (b - a).cross(c - a).norm();
+  // The smallest angle faces the shortest side; its sine is 2A over the other two sides.
+  const double lo = std::min({ab, bc, ca});
+  const double prod = lo == ab ? bc * ca : (lo == bc ? ab * ca : ab * bc);
+  return prod > 0 ? twice_area / prod : 0.0;
+}
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -1,0 +1,99 @@
+#pragma once
+// The region-growing loop (paper §III): seed triangles, active edges, candidate selection by
+// E' and the topological cases the paper leaves implicit (algorithm.md §11.3-11.7).
+
+#include "engine/influence_region.h"
+#include "engine/integrity.h"
+#include "engine/mesh_state.h"
+#include "engine/neighbourhood.h"
+#include "engine/triangle_grid.h"
+
+#include <pcl_ipd/engine/triangulate.h>
+
+#include <deque>
+#include <utility>
+#include <vector>
+
+namespace pcl_ipd {
+namespace detail {
+
+class Grower {
+public:
+  Grower(const PreparedCloud& cloud, const Parameters& params, const EngineCallbacks& callbacks);
+
+  /// Seeds and grows every component, then retries boundary edges. Stops early on cancel.
+  void run();
+
+  MeshState& mesh() { return mesh_; }
+  const MeshState& mesh() const { return mesh_; }
+  IntegrityChecker& integrity() { return integrity_; }
+  const std::vector<Eigen::Vector3d>& positions() const { return pos_; }
+  /// Adds a triangle whose edges are new or front edges in the right direction.
+  void commit(const Triangle& t, int from, int to);
+  bool cancelled() const { return cancelled_; }
+  int components() const { return components_; }
+  std::size_t usedPoints() const { return used_; }
+  /// Asks the progress callback; false once the user has cancelled.
+  bool reportProgress(const char* stage);
+
+private:
+  struct Candidate {
+    double energy;
+    int index;
+    bool operator<(const Candidate& o) const {
+      return energy < o.energy || (energy == o.energy && index < o.index);
+    }
+  };
+  /// An extra triangle (the ear) that resolves the pinch of a front merge (case E).
+  struct Ear {
+    Triangle tri;
+    double energy;
+  };
+
+  bool findSeed(Triangle& seed);
+  bool seedTriangleFor(int p, Triangle& seed);
+  void orientSeed(Triangle& seed) const;
+  void drain();
+  void retryBoundaries();
+  void processEdge(int i, int j);
+  bool tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g);
+  bool earFor(int s, int t, int x, const Eigen::Vector3d& n_st, const IndexedTriangle& pending,
+              Ear& ear);
+  bool foldFree(int s, int t, int x) const;
+  /// Triangle (a,b,c) turns by at most max_normal_deviation from a neighbour of normal n_old.
+  bool smoothEnough(const Eigen::Vector3d& n_old, int a, int b, int c) const;
+  bool wellShaped(int a, int b, int c) const;
+  Eigen::Vector3d triangleNormal(int a, int b, int c) const;
+  IndexedTriangle indexed(const Triangle& t) const;
+
+  const PreparedCloud& cloud_;
+  const std::vector<Eigen::Vector3d>& pos_;
+  Parameters params_;
+  EngineCallbacks callbacks_;
+  double sin_min_angle_;
+  double cos_max_deviation_;
+
+  MeshState mesh_;
+  TriangleGrid grid_;
+  IntegrityChecker integrity_;
+  std::deque<std::pair<int, int>> queue_;
+  std::vector<int> boundary_edges_;
+  std::vector<std::pair<int, int>> new_front_;
+
+  std::vector<int> seed_order_;
+  std::size_t seed_cursor_ = 0;
+  std::vector<char> seed_rejected_;
+  Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
+
+  std::vector<std::uint32_t> mark_;
+  std::uint32_t mark_now_ = 0;
+  std::vector<Candidate> candidates_;
+
+  int components_ = 0;
+  std::size_t used_ = 0;
+  std::size_t last_report_ = 0;
+  bool cancelled_ = false;
+};
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -1,0 +1,191 @@
+#include "engine/integrity.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_ipd {
+namespace detail {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+// Relative tolerance of every predicate below: distances are compared with kTol times the
+// size of the configuration, never with an absolute number.
+constexpr double kTol = 1e-9;
+
+double scaleOf(const IndexedTriangle& t, const IndexedTriangle& u) {
+  double s = 0;
+  for (int a = 0; a < 3; ++a) {
+    s = std::max(s, (t.p[a] - t.p[(a + 1) % 3]).squaredNorm());
+    s = std::max(s, (u.p[a] - u.p[(a + 1) % 3]).squaredNorm());
+  }
+  return std::sqrt(s);
+}
+
+// 2D helpers on the plane's two dominant axes.
+struct Plane2D {
+  int ax, ay;
+  explicit Plane2D(const Vec& n) {
+    const Vec a = n.cwiseAbs();
+    const int drop = a.x() >= a.y() ? (a.x() >= a.z() ? 0 : 2) : (a.y() >= a.z() ? 1 : 2);
+    ax = (drop + 1) % 3;
+    ay = (drop + 2) % 3;
+  }
+  double orient(const Vec& a, const Vec& b, const Vec& c) const {
+    return (b[ax] - a[ax]) * (c[ay] - a[ay]) - (b[ay] - a[ay]) * (c[ax] - a[ax]);
+  }
+};
+
+// Closed segments pq and ab (coplanar) share a point; `tol` is a length.
+bool segmentsMeet2D(const Plane2D& pl, const Vec& p, const Vec& q, const Vec& a, const Vec& b,
+                    double tol) {
+  const double lpq = std::max((q - p).norm(), tol), lab = std::max((b - a).norm(), tol);
+  const double o1 = pl.orient(a, b, p) / lab, o2 = pl.orient(a, b, q) / lab;
+  const double o3 = pl.orient(p, q, a) / lpq, o4 = pl.orient(p, q, b) / lpq;
+  const bool straddle1 = (o1 <= tol && o2 >= -tol) || (o1 >= -tol && o2 <= tol);
+  const bool straddle2 = (o3 <= tol && o4 >= -tol) || (o3 >= -tol && o4 <= tol);
+  if (!straddle1 || !straddle2) return false;
+  if (std::abs(o1) <= tol && std::abs(o2) <= tol) {
+    // Collinear: overlap of the projections on the common line.
+    const Vec d = (q - p) / lpq;
+    const double s0 = 0, s1 = (q - p).dot(d), t0 = (a - p).dot(d), t1 = (b - p).dot(d);
+    return std::max(std::min(s0, s1), std::min(t0, t1)) <=
+           std::min(std::max(s0, s1), std::max(t0, t1)) + tol;
+  }
+  return true;
+}
+
+// x inside closed triangle abc, all in the plane with unit normal n.
+bool pointInTriangle(const Vec& x, const Vec& a, const Vec& b, const Vec& c, const Vec& n,
+                     double tol) {
+  const Vec* v[3] = {&a, &b, &c};
+  for (int e = 0; e < 3; ++e) {
+    const Vec& s = *v[e];
+    const Vec& t = *v[(e + 1) % 3];
+    const double len = (t - s).norm();
+    if ((t - s).cross(x - s).dot(n) < -tol * len) return false;
+  }
+  return true;
+}
+
+// Closed segment pq meets closed triangle abc.
+bool segmentMeetsTriangle(const Vec& p, const Vec& q, const Vec& a, const Vec& b, const Vec& c,
+                          double tol) {
+  const Vec n = (b - a).cross(c - a).normalized();
+  const double dp = n.dot(p - a), dq = n.dot(q - a);
+  if ((dp > tol && dq > tol) || (dp < -tol && dq < -tol)) return false;
+  if (std::abs(dp) <= tol && std::abs(dq) <= tol) {
+    const Plane2D pl(n);
+    if (pointInTriangle(p, a, b, c, n, tol) || pointInTriangle(q, a, b, c, n, tol)) return true;
+    return segmentsMeet2D(pl, p, q, a, b, tol) || segmentsMeet2D(pl, p, q, b, c, tol) ||
+           segmentsMeet2D(pl, p, q, c, a, tol);
+  }
+  Vec x;
+  if (std::abs(dp) <= tol)
+    x = p;
+  else if (std::abs(dq) <= tol)
+    x = q;
+  else
+    x = p + (q - p) * (dp / (dp - dq));
+  return pointInTriangle(x, a, b, c, n, tol);
+}
+
+// Direction v->x, with x (nearly) in the plane of triangle (v, u1, u2), points into that
+// triangle's corner at v (boundary rays included).
+bool rayInCorner(const Vec& v, const Vec& x, const Vec& u1, const Vec& u2, double tol) {
+  const Vec n = (u1 - v).cross(u2 - v).normalized();
+  if (std::abs(n.dot(x - v)) > tol) return false;
+  const Vec d = x - v, e1 = u1 - v, e2 = u2 - v;
+  const double ld = d.norm();
+  // Angular tolerance: the sine of the angle between the rays, scaled like `tol`.
+  const double ang = tol / std::max(ld, tol);
+  return e1.cross(d).dot(n) >= -ang * e1.norm() * ld && d.cross(e2).dot(n) >= -ang * e2.norm() * ld;
+}
+
+} // namespace
+
+bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
+  int shared = 0, ts[3], us[3]; // positions of shared vertices
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (t.id[a] == u.id[b]) {
+        ts[shared] = a;
+        us[shared] = b;
+        ++shared;
+      }
+  const double tol = kTol * scaleOf(t, u);
+  // Work relative to one vertex so that far-away clouds keep their precision.
+  const Vec o = t.p[0];
+  Vec tp[3], up[3];
+  for (int a = 0; a < 3; ++a) {
+    tp[a] = t.p[a] - o;
+    up[a] = u.p[a] - o;
+  }
+
+  if (shared >= 3) return true;
+  if (shared == 2) {
+    // Planes through a common edge meet only there unless they coincide and fold over.
+    const int tc = 3 - ts[0] - ts[1], uc = 3 - us[0] - us[1];
+    const Vec& x = tp[ts[0]];
+    const Vec& y = tp[ts[1]];
+    const Vec nu = (up[1] - up[0]).cross(up[2] - up[0]).normalized();
+    if (std::abs(nu.dot(tp[tc] - x)) > tol) return false;
+    const double side_t = (y - x).cross(tp[tc] - x).dot(nu);
+    const double side_u = (y - x).cross(up[uc] - x).dot(nu);
+    return side_t * side_u >= 0;
+  }
+  if (shared == 1) {
+    const int a = ts[0], b = us[0];
+    const Vec& v = tp[a];
+    const Vec &t1 = tp[(a + 1) % 3], &t2 = tp[(a + 2) % 3];
+    const Vec &u1 = up[(b + 1) % 3], &u2 = up[(b + 2) % 3];
+    return segmentMeetsTriangle(t1, t2, v, u1, u2, tol) ||
+           segmentMeetsTriangle(u1, u2, v, t1, t2, tol) || rayInCorner(v, t1, u1, u2, tol) ||
+           rayInCorner(v, t2, u1, u2, tol) || rayInCorner(v, u1, t1, t2, tol) ||
+           rayInCorner(v, u2, t1, t2, tol);
+  }
+  for (int e = 0; e < 3; ++e) {
+    if (segmentMeetsTriangle(tp[e], tp[(e + 1) % 3], up[0], up[1], up[2], tol)) return true;
+    if (segmentMeetsTriangle(up[e], up[(e + 1) % 3], tp[0], tp[1], tp[2], tol)) return true;
+  }
+  return false;
+}
+
+bool inFrontOfEdge(const Vec& s, const Vec& t, const Vec& n, const Vec& x) {
+  const Vec e = t - s;
+  const double len = e.norm();
+  // Strict, with a margin: an almost flat fold would pass a bare sign test.
+  return n.cross(e).dot(x - s) > 1e-6 * len * len;
+}
+
+IndexedTriangle IntegrityChecker::make(int a, int b, int c) const {
+  IndexedTriangle t;
+  const int ids[3] = {a, b, c};
+  for (int s = 0; s < 3; ++s) {
+    t.id[s] = ids[s];
+    t.p[s] = pos_[ids[s]];
+  }
+  return t;
+}
+
+bool IntegrityChecker::fits(int a, int b, int c) {
+  const IndexedTriangle t = make(a, b, c);
+  const Vec lo = t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]);
+  const Vec hi = t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2]);
+  const Vec pad = Vec::Constant(kTol * 10 * ((hi - lo).norm() + 1e-300));
+  grid_.query(lo - pad, hi + pad, ids_);
+  for (int id : ids_) {
+    const Triangle& tri = mesh_.triangles()[id];
+    if (trianglesConflict(t, make(tri[0], tri[1], tri[2]))) return false;
+  }
+  return true;
+}
+
+bool IntegrityChecker::fits(int a, int b, int c, const IndexedTriangle& extra) {
+  return !trianglesConflict(make(a, b, c), extra) && fits(a, b, c);
+}
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -1,0 +1,54 @@
+#pragma once
+// Geometric integrity (paper §III.A/§III.D): a new triangle may meet the existing mesh only in
+// the vertices and edges it shares with it.
+
+#include "engine/mesh_state.h"
+#include "engine/triangle_grid.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace pcl_ipd {
+namespace detail {
+
+/// A triangle with the identities of its vertices, so that shared vertices are recognised by
+/// index rather than by a fragile coordinate comparison.
+struct IndexedTriangle {
+  int id[3];
+  Eigen::Vector3d p[3];
+};
+
+/// True when T and U have a common point that is not one of their shared vertices or (for a
+/// shared edge) a point of that edge. Touching within a tolerance relative to the triangles'
+/// size counts as meeting, so the answer errs on the safe side.
+bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u);
+
+/// The fold test of a glued edge s->t whose existing triangle has unit normal `n`: the new
+/// triangle's third vertex x must lie strictly in front of the edge (the F1 side).
+bool inFrontOfEdge(const Eigen::Vector3d& s, const Eigen::Vector3d& t, const Eigen::Vector3d& n,
+                   const Eigen::Vector3d& x);
+
+/// Tests planned triangles against the mesh through the triangle grid.
+class IntegrityChecker {
+public:
+  IntegrityChecker(const std::vector<Eigen::Vector3d>& pos, const MeshState& mesh,
+                   TriangleGrid& grid)
+      : pos_(pos), mesh_(mesh), grid_(grid) {}
+
+  /// No existing triangle conflicts with (a,b,c).
+  bool fits(int a, int b, int c);
+  /// Same, also against one extra triangle not yet in the mesh (the first half of a merge).
+  bool fits(int a, int b, int c, const IndexedTriangle& extra);
+
+private:
+  IndexedTriangle make(int a, int b, int c) const;
+
+  const std::vector<Eigen::Vector3d>& pos_;
+  const MeshState& mesh_;
+  TriangleGrid& grid_;
+  std::vector<int> ids_;
+};
+
+} // namespace detail
+} // namespace pcl_ipd

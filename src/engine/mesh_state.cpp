@@ -1,0 +1,94 @@
+#include "engine/mesh_state.h"
+
+#include <cassert>
+
+namespace pcl_ipd {
+namespace detail {
+
+MeshState::MeshState(int n) : first_edge_(n, -1), out_(2 * n, -1), in_(2 * n, -1) {}
+
+int MeshState::findEdge(int a, int b) const {
+  int found = -1;
+  for (int e = first_edge_[a]; e != -1 && found == -1;) {
+    const Edge& ed = edges_[e];
+    const int side = ed.v[0] == a ? 0 : 1;
+    if (ed.v[1 - side] == b) found = e;
+    e = ed.next[side];
+  }
+  return found;
+}
+
+int MeshState::thirdVertex(int t, int a, int b) const {
+  for (int v : triangles_[t])
+    if (v != a && v != b) return v;
+  return -1;
+}
+
+VertexKind MeshState::kind(int v) const {
+  if (first_edge_[v] == -1) return VertexKind::Free;
+  return out_[2 * v] != -1 ? VertexKind::Front : VertexKind::Fixed;
+}
+
+void MeshState::linkAdd(int* slot, int value) {
+  // Keep slot[0] filled first so that frontOut()/frontIn() read the single stable entry.
+  if (slot[0] == -1)
+    slot[0] = value;
+  else {
+    assert(slot[1] == -1);
+    slot[1] = value;
+  }
+}
+
+void MeshState::linkRemove(int* slot, int value) {
+  if (slot[0] == value) {
+    slot[0] = slot[1];
+    slot[1] = -1;
+  } else if (slot[1] == value) {
+    slot[1] = -1;
+  }
+}
+
+int MeshState::createEdge(int a, int b, int t) {
+  const int e = static_cast<int>(edges_.size());
+  edges_.push_back(Edge{{a, b}, {t, -1}, {first_edge_[a], first_edge_[b]}, EdgeStatus::Active});
+  first_edge_[a] = e;
+  first_edge_[b] = e;
+  return e;
+}
+
+int MeshState::addTriangle(const Triangle& tri, const Eigen::Vector3d& n,
+                           std::vector<std::pair<int, int>>& new_front) {
+  const int t = static_cast<int>(triangles_.size());
+  triangles_.push_back(tri);
+  normals_.push_back(n);
+  new_front.clear();
+
+  // Decide every edge before touching the links: an ear both consumes the front edge leaving a
+  // vertex and creates a new one there.
+  bool glue[3];
+  for (int s = 0; s < 3; ++s) glue[s] = isFrontEdge(tri[s], tri[(s + 1) % 3]);
+
+  for (int s = 0; s < 3; ++s) {
+    if (!glue[s]) continue;
+    const int x = tri[s], y = tri[(s + 1) % 3];
+    Edge& ed = edges_[findEdge(x, y)];
+    ed.tri[1] = t;
+    ed.status = EdgeStatus::Inner;
+    linkRemove(&out_[2 * x], y);
+    linkRemove(&in_[2 * y], x);
+  }
+  for (int s = 0; s < 3; ++s) {
+    if (glue[s]) continue;
+    const int x = tri[s], y = tri[(s + 1) % 3];
+    assert(findEdge(x, y) == -1);
+    createEdge(x, y, t);
+    // The triangle traverses x->y, so the missing one must traverse y->x.
+    linkAdd(&out_[2 * y], x);
+    linkAdd(&in_[2 * x], y);
+    new_front.emplace_back(y, x);
+  }
+  return t;
+}
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -1,0 +1,87 @@
+#pragma once
+// Front and mesh topology: triangles, edges with their faces, and the directed front.
+//
+// A front edge s->t is an edge with one triangle, and that triangle traverses t->s: the triangle
+// still missing on it must traverse s->t. Between operations every vertex has at most one
+// outgoing and one incoming front edge (paper defs. 1-6 made precise in algorithm.md §11.1);
+// while a front merge (case E) is being applied a vertex may briefly hold two of each.
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace pcl_ipd {
+namespace detail {
+
+enum class EdgeStatus : std::uint8_t { Active, Boundary, Inner };
+
+enum class VertexKind : std::uint8_t { Free, Front, Fixed };
+
+using Triangle = std::array<int, 3>;
+
+class MeshState {
+public:
+  explicit MeshState(int vertex_count);
+
+  int vertexCount() const { return static_cast<int>(first_edge_.size()); }
+  const std::vector<Triangle>& triangles() const { return triangles_; }
+  const Eigen::Vector3d& normal(int t) const { return normals_[t]; }
+
+  /// Edge id of {a,b}, or -1.
+  int findEdge(int a, int b) const;
+  EdgeStatus status(int e) const { return edges_[e].status; }
+  void setStatus(int e, EdgeStatus s) { edges_[e].status = s; }
+  /// The one triangle of a front edge.
+  int frontTriangle(int e) const { return edges_[e].tri[0]; }
+  /// Vertex of triangle t that is neither a nor b.
+  int thirdVertex(int t, int a, int b) const;
+
+  VertexKind kind(int v) const;
+  /// The front successor / predecessor of v (-1 when v is not on the front).
+  int frontOut(int v) const { return out_[2 * v]; }
+  int frontIn(int v) const { return in_[2 * v]; }
+  bool isFrontEdge(int s, int t) const { return out_[2 * s] == t || out_[2 * s + 1] == t; }
+
+  /// Adds (a,b,c), counter-clockwise about its outward normal `n`. Each directed edge that is a
+  /// front edge is glued (becomes inner); each other edge must be new and becomes a front edge,
+  /// reported through `new_front` as (s,t).
+  int addTriangle(const Triangle& tri, const Eigen::Vector3d& n,
+                  std::vector<std::pair<int, int>>& new_front);
+
+  /// Calls f(edge id, other endpoint) for every edge at v.
+  template <class F> void forEachEdge(int v, F&& f) const {
+    for (int e = first_edge_[v]; e != -1;) {
+      const Edge& ed = edges_[e];
+      const int side = ed.v[0] == v ? 0 : 1;
+      f(e, ed.v[1 - side]);
+      e = ed.next[side];
+    }
+  }
+
+  std::size_t edgeCount() const { return edges_.size(); }
+  int edgeVertex(int e, int side) const { return edges_[e].v[side]; }
+
+private:
+  struct Edge {
+    int v[2];
+    int tri[2];
+    int next[2]; // next edge in the incidence list of v[0] / v[1]
+    EdgeStatus status;
+  };
+
+  int createEdge(int a, int b, int t);
+  static void linkAdd(int* slot, int value);
+  static void linkRemove(int* slot, int value);
+
+  std::vector<Edge> edges_;
+  std::vector<int> first_edge_;
+  std::vector<int> out_, in_; // two slots per vertex
+  std::vector<Triangle> triangles_;
+  std::vector<Eigen::Vector3d> normals_;
+};
+
+} // namespace detail
+} // namespace pcl_ipd

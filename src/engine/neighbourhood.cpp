@@ -1,0 +1,132 @@
+#include "engine/neighbourhood.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcl_ipd {
+namespace detail {
+namespace {
+
+// Closer than this (relative to the median spacing) two points are one sample: a triangle on
+// both would be degenerate, and a kNN list full of copies would hide the real neighbours.
+constexpr double kDuplicateRelativeDistance = 1e-6;
+
+struct Entry {
+  double d2;
+  int index;
+  bool operator<(const Entry& o) const { return d2 < o.d2 || (d2 == o.d2 && index < o.index); }
+};
+
+bool finite(const Eigen::Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+// Sorted, de-duplicated neighbour entries of p among the usable points; ties broken by index so
+// that the result never depends on the search structure's order.
+void collect(const EngineInput& in, const std::vector<char>& usable, int p, std::vector<Entry>& out) {
+  const auto& pts = *in.points;
+  const int n = static_cast<int>(pts.size());
+  out.clear();
+  const int* list = in.neighbours->data() + static_cast<std::size_t>(p) * in.stride;
+  for (int e = 0; e < in.stride; ++e) {
+    const int q = list[e];
+    if (q < 0 || q >= n || q == p || !usable[q]) continue;
+    out.push_back({(pts[q] - pts[p]).squaredNorm(), q});
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const Entry& a, const Entry& b) { return a.index == b.index; }),
+            out.end());
+}
+
+double medianNearestDistance(const EngineInput& in, const std::vector<char>& usable) {
+  std::vector<double> d;
+  std::vector<Entry> entries;
+  const int n = static_cast<int>(in.points->size());
+  for (int p = 0; p < n; ++p) {
+    if (!usable[p]) continue;
+    collect(in, usable, p, entries);
+    for (const Entry& e : entries)
+      if (e.d2 > 0) {
+        d.push_back(std::sqrt(e.d2));
+        break;
+      }
+  }
+  if (d.empty()) return 0;
+  auto mid = d.begin() + d.size() / 2;
+  std::nth_element(d.begin(), mid, d.end());
+  return *mid;
+}
+
+} // namespace
+
+bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message) {
+  const auto& pts = *in.points;
+  const int n = static_cast<int>(pts.size());
+  out = PreparedCloud();
+  out.usable.assign(n, 0);
+  for (int p = 0; p < n; ++p) out.usable[p] = finite(pts[p]);
+
+  out.spacing = medianNearestDistance(in, out.usable);
+  if (!(out.spacing > 0)) {
+    message = "fewer than three distinct finite points";
+    return false;
+  }
+
+  // Lower index wins, so the choice of the surviving copy is deterministic.
+  const double dup2 = std::pow(kDuplicateRelativeDistance * out.spacing, 2);
+  std::vector<Entry> entries;
+  for (int p = 0; p < n; ++p) {
+    if (!out.usable[p]) continue;
+    collect(in, out.usable, p, entries);
+    for (const Entry& e : entries) {
+      if (e.d2 > dup2) break;
+      if (e.index < p) {
+        out.usable[p] = 0;
+        ++out.duplicates;
+        break;
+      }
+    }
+  }
+
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector3d hi = -lo;
+  for (int p = 0; p < n; ++p)
+    if (out.usable[p]) {
+      ++out.usable_count;
+      lo = lo.cwiseMin(pts[p]);
+      hi = hi.cwiseMax(pts[p]);
+    }
+  if (out.usable_count < 3) {
+    message = "fewer than three distinct finite points";
+    return false;
+  }
+  out.centre = 0.5 * (lo + hi);
+  const double scale = 1.0 / out.spacing;
+  out.pos.assign(n, Eigen::Vector3d::Zero());
+  for (int p = 0; p < n; ++p)
+    if (out.usable[p]) out.pos[p] = (pts[p] - out.centre) * scale;
+
+  out.normals.assign(n, Eigen::Vector3d::Zero());
+  if (in.normals && static_cast<int>(in.normals->size()) == n)
+    for (int p = 0; p < n; ++p) {
+      const Eigen::Vector3d& v = (*in.normals)[p];
+      const double len = v.norm();
+      if (finite(v) && len > 1e-12) out.normals[p] = v / len;
+    }
+
+  out.k = k;
+  out.knn.assign(static_cast<std::size_t>(n) * k, -1);
+  out.knn_count.assign(n, 0);
+  for (int p = 0; p < n; ++p) {
+    if (!out.usable[p]) continue;
+    collect(in, out.usable, p, entries);
+    const int m = std::min<int>(k, static_cast<int>(entries.size()));
+    int* dst = out.knn.data() + static_cast<std::size_t>(p) * k;
+    for (int e = 0; e < m; ++e) dst[e] = entries[e].index;
+    out.knn_count[p] = m;
+  }
+  return true;
+}
+
+} // namespace detail
+} // namespace pcl_ipd

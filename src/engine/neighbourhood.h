@@ -1,0 +1,37 @@
+#pragma once
+// Neighbourhoods (paper §II.B): cleaned kNN lists and the normalised working coordinates.
+
+#include <pcl_ipd/engine/triangulate.h>
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace pcl_ipd {
+namespace detail {
+
+/// The point set as the growth sees it. Coordinates are centred on the bounding box and scaled
+/// so that the median nearest-neighbour spacing is 1: every tolerance below is then relative to
+/// the sampling, whatever the cloud's offset or unit.
+struct PreparedCloud {
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<Eigen::Vector3d> normals; ///< unit input normals, or zero where unknown
+  std::vector<char> usable;             ///< finite and not a duplicate of another point
+  std::vector<int> knn;                 ///< k entries per point, nearest first, -1 padded
+  std::vector<int> knn_count;
+  int k = 0;
+  std::size_t usable_count = 0;
+  std::size_t duplicates = 0;
+  double spacing = 0; ///< median nearest-neighbour distance in input units
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+
+  const int* neighbours(int p) const { return knn.data() + static_cast<std::size_t>(p) * k; }
+  int neighbourCount(int p) const { return knn_count[p]; }
+};
+
+/// Builds the working cloud; sets `message` and returns false when fewer than three distinct
+/// usable points remain.
+bool prepareCloud(const EngineInput& input, int k, PreparedCloud& out, std::string& message);
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -1,0 +1,148 @@
+#include <pcl_ipd/engine/triangulate.h>
+
+#include "engine/grower.h"
+#include "engine/hole_filler.h"
+#include "engine/neighbourhood.h"
+
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace pcl_ipd {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+int findRoot(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// Component labels in order of each component's first triangle, so they are deterministic.
+void labelComponents(const std::vector<detail::Triangle>& tris, Result& r) {
+  std::vector<int> parent(r.states.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& t : tris) {
+    const int a = findRoot(parent, t[0]);
+    for (int s = 1; s < 3; ++s) {
+      const int b = findRoot(parent, t[s]);
+      if (a != b) parent[b] = a;
+    }
+  }
+  std::vector<int> label(r.states.size(), -1);
+  r.part_ids.assign(r.states.size(), -1);
+  r.components = 0;
+  for (const auto& t : tris) {
+    const int root = findRoot(parent, t[0]);
+    if (label[root] == -1) label[root] = r.components++;
+    for (int v : t) r.part_ids[v] = label[root];
+  }
+}
+
+void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mesh, bool cancelled,
+                Result& r) {
+  const int n = static_cast<int>(cloud.pos.size());
+  r.states.assign(n, PointState::None);
+  for (int v = 0; v < n; ++v) {
+    if (!cloud.usable[v]) continue;
+    switch (mesh.kind(v)) {
+    case detail::VertexKind::Free: r.states[v] = PointState::Free; break;
+    case detail::VertexKind::Fixed: r.states[v] = PointState::Fixed; break;
+    case detail::VertexKind::Front: {
+      // Only a cancelled run leaves edges that were never processed.
+      const int e = mesh.findEdge(v, mesh.frontOut(v));
+      const bool active = mesh.status(e) == detail::EdgeStatus::Active;
+      r.states[v] = cancelled && active ? PointState::Front : PointState::Boundary;
+      break;
+    }
+    }
+  }
+}
+
+} // namespace
+
+std::string validateParameters(const Parameters& p) {
+  std::ostringstream why;
+  if (p.k_nearest < 3)
+    why << "k nearest neighbours must be at least 3 (got " << p.k_nearest << ")";
+  else if (!(p.theta >= 0 && p.theta < M_PI / 2))
+    why << "theta must be in [0, pi/2) radians (got " << p.theta << ")";
+  else if (!(p.min_triangle_angle >= 0 && p.min_triangle_angle < M_PI / 3))
+    why << "minimum triangle angle must be in [0, pi/3) radians (got " << p.min_triangle_angle
+        << ")";
+  else if (!(p.max_normal_deviation > 0 && p.max_normal_deviation <= M_PI / 2))
+    why << "maximum normal deviation must be in (0, pi/2] radians (got " << p.max_normal_deviation
+        << ")";
+  else if (p.retry_passes < 0)
+    why << "retry passes must not be negative (got " << p.retry_passes << ")";
+  else if (p.max_hole_edges < 0)
+    why << "maximum hole size must not be negative (got " << p.max_hole_edges << ")";
+  else if (!p.up.allFinite() || p.up.norm() == 0)
+    why << "up axis must be a finite non-zero vector";
+  return why.str();
+}
+
+Result triangulate(const EngineInput& input, const Parameters& params,
+                   const EngineCallbacks& callbacks) {
+  Result r;
+  r.message = validateParameters(params);
+  if (!r.message.empty()) return r;
+  if (!input.points || !input.neighbours || input.stride < 0 ||
+      input.neighbours->size() < input.points->size() * static_cast<std::size_t>(input.stride)) {
+    r.message = "inconsistent engine input (neighbour lists do not match the points)";
+    return r;
+  }
+  r.states.assign(input.points->size(), PointState::None);
+  r.part_ids.assign(input.points->size(), -1);
+
+  auto t0 = Clock::now();
+  detail::PreparedCloud cloud;
+  Parameters p = params;
+  p.up.normalize();
+  const bool prepared = detail::prepareCloud(input, p.k_nearest, cloud, r.message);
+  r.duplicates = cloud.duplicates;
+  r.mean_spacing = cloud.spacing;
+  r.times.preparation = since(t0);
+  if (!prepared) return r;
+  if (cloud.duplicates > 0)
+    r.warnings.push_back(std::to_string(cloud.duplicates) +
+                         " duplicate points were ignored (closer than 1e-6 spacings to another)");
+
+  t0 = Clock::now();
+  detail::Grower grower(cloud, p, callbacks);
+  if (!grower.reportProgress("growth")) {
+    r.cancelled = true;
+  } else {
+    grower.run();
+  }
+  r.times.growth = since(t0);
+
+  t0 = Clock::now();
+  if (!grower.cancelled() && p.max_hole_edges >= 3 && grower.reportProgress("holes"))
+    r.holes_filled = detail::fillSmallHoles(grower, p.max_hole_edges);
+  r.times.holes = since(t0);
+
+  t0 = Clock::now();
+  r.cancelled = grower.cancelled();
+  const auto& mesh = grower.mesh();
+  r.triangles = mesh.triangles();
+  fillStates(cloud, mesh, r.cancelled, r);
+  labelComponents(r.triangles, r);
+  r.boundary_loops = detail::frontLoops(mesh);
+  r.times.output = since(t0);
+
+  r.ok = !r.triangles.empty();
+  if (r.cancelled)
+    r.message = "cancelled by the progress callback; the mesh is partial";
+  else if (!r.ok)
+    r.message = "no seed triangle found: the points may be collinear, or too sparse for k = " +
+                std::to_string(p.k_nearest);
+  return r;
+}
+
+} // namespace pcl_ipd

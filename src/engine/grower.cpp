@@ -23,6 +23,7 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
     : cloud_(cloud), pos_(cloud.pos), params_(params), callbacks_(callbacks),
       sin_min_angle_(std::sin(params.min_triangle_angle)),
       cos_max_deviation_(std::cos(params.max_normal_deviation)),
+      cos_surface_deviation_(std::cos(params.max_surface_deviation)),
       mesh_(static_cast<int>(cloud.pos.size())), grid_(kGridCell, 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
       mark_(cloud.pos.size(), 0) {
@@ -68,6 +69,15 @@ bool Grower::foldFree(int s, int t, int x) const {
 
 bool Grower::smoothEnough(const Eigen::Vector3d& n_old, int a, int b, int c) const {
   return triangleNormal(a, b, c).dot(n_old) >= cos_max_deviation_;
+}
+
+bool Grower::alongSurface(int a, int b, int c) const {
+  const Eigen::Vector3d n = triangleNormal(a, b, c);
+  for (int v : {a, b, c}) {
+    const Eigen::Vector3d& s = cloud_.surface_normals[v];
+    if (s.squaredNorm() > 0 && std::abs(n.dot(s)) < cos_surface_deviation_) return false;
+  }
+  return true;
 }
 
 bool Grower::reportProgress(const char* stage) {
@@ -240,9 +250,10 @@ bool Grower::tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g) {
   const bool has_ig = mesh_.findEdge(i, g) != -1;
   const bool has_jg = mesh_.findEdge(j, g) != -1;
   // An existing edge may only be glued: a front edge running the way the new triangle needs.
-  if (has_ig && !mesh_.isFrontEdge(g, i)) return false;
-  if (has_jg && !mesh_.isFrontEdge(j, g)) return false;
+  if (has_ig ? !mesh_.isFrontEdge(g, i) : !cloud_.local(i, g)) return false;
+  if (has_jg ? !mesh_.isFrontEdge(j, g) : !cloud_.local(j, g)) return false;
   if (!inFrontOfEdge(pos_[i], pos_[j], nij, pos_[g]) || !smoothEnough(nij, i, j, g)) return false;
+  if (!alongSurface(i, j, g)) return false;
   if (has_ig && !foldFree(g, i, j)) return false;
   if (has_jg && !foldFree(j, g, i)) return false;
   if (!integrity_.fits(i, j, g)) return false;
@@ -285,9 +296,10 @@ bool Grower::earFor(int s, int t, int x, const Eigen::Vector3d& n_st,
   if (!wellShaped(s, t, x)) return false;
   // Edges of the ear besides s->t: t->x and x->s; each must be new or a front edge to glue.
   const bool has_tx = mesh_.findEdge(t, x) != -1, has_xs = mesh_.findEdge(x, s) != -1;
-  if (has_tx && !mesh_.isFrontEdge(t, x)) return false;
-  if (has_xs && !mesh_.isFrontEdge(x, s)) return false;
+  if (has_tx ? !mesh_.isFrontEdge(t, x) : !cloud_.local(t, x)) return false;
+  if (has_xs ? !mesh_.isFrontEdge(x, s) : !cloud_.local(x, s)) return false;
   if (!inFrontOfEdge(pos_[s], pos_[t], n_st, pos_[x]) || !smoothEnough(n_st, s, t, x)) return false;
+  if (!alongSurface(s, t, x)) return false;
   if (has_tx && !foldFree(t, x, s)) return false;
   if (has_xs && !foldFree(x, s, t)) return false;
   const InfluenceRegion region = buildRegion(mesh_, pos_, s, t, n_st, params_.theta);

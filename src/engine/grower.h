@@ -28,6 +28,7 @@ public:
   const MeshState& mesh() const { return mesh_; }
   IntegrityChecker& integrity() { return integrity_; }
   const std::vector<Eigen::Vector3d>& positions() const { return pos_; }
+  const PreparedCloud& cloud() const { return cloud_; }
   /// Adds a triangle whose edges are new or front edges in the right direction.
   void commit(const Triangle& t, int from, int to);
   bool cancelled() const { return cancelled_; }
@@ -62,6 +63,8 @@ private:
   bool foldFree(int s, int t, int x) const;
   /// Triangle (a,b,c) turns by at most max_normal_deviation from a neighbour of normal n_old.
   bool smoothEnough(const Eigen::Vector3d& n_old, int a, int b, int c) const;
+  /// Triangle (a,b,c) lies within max_surface_deviation of its vertices' kNN planes.
+  bool alongSurface(int a, int b, int c) const;
   bool wellShaped(int a, int b, int c) const;
   Eigen::Vector3d triangleNormal(int a, int b, int c) const;
   IndexedTriangle indexed(const Triangle& t) const;
@@ -72,6 +75,7 @@ private:
   EngineCallbacks callbacks_;
   double sin_min_angle_;
   double cos_max_deviation_;
+  double cos_surface_deviation_;
 
   MeshState mesh_;
   TriangleGrid grid_;

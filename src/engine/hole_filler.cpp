@@ -33,7 +33,7 @@ bool earCost(Grower& g, const std::vector<Eigen::Vector3d>& pos, int a, int b, i
   const MeshState& mesh = g.mesh();
   const Eigen::Vector3d &pa = pos[a], &pb = pos[b], &pc = pos[c];
   if (sinMinAngle(pa, pb, pc) <= 0) return false;
-  if (!last && mesh.findEdge(c, a) != -1) return false;
+  if (!last && (mesh.findEdge(c, a) != -1 || !g.cloud().local(c, a))) return false;
   const auto front = [&](int s, int t, int x) {
     const int e = mesh.findEdge(s, t);
     return inFrontOfEdge(pos[s], pos[t], mesh.normal(mesh.frontTriangle(e)), pos[x]);

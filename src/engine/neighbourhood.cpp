@@ -1,5 +1,7 @@
 #include "engine/neighbourhood.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,6 +13,9 @@ namespace {
 // Closer than this (relative to the median spacing) two points are one sample: a triangle on
 // both would be degenerate, and a kNN list full of copies would hide the real neighbours.
 constexpr double kDuplicateRelativeDistance = 1e-6;
+// Surface variation lambda0 / (lambda0 + lambda1 + lambda2) below which a neighbourhood counts
+// as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
+constexpr double kPlanarVariation = 0.05;
 
 struct Entry {
   double d2;
@@ -55,6 +60,23 @@ double medianNearestDistance(const EngineInput& in, const std::vector<char>& usa
   auto mid = d.begin() + d.size() / 2;
   std::nth_element(d.begin(), mid, d.end());
   return *mid;
+}
+
+Eigen::Vector3d planeNormal(const PreparedCloud& c, int p) {
+  const int m = c.neighbourCount(p);
+  if (m < 5) return Eigen::Vector3d::Zero();
+  const int* nb = c.neighbours(p);
+  Eigen::Vector3d mean = c.pos[p];
+  for (int e = 0; e < m; ++e) mean += c.pos[nb[e]];
+  mean /= m + 1;
+  Eigen::Matrix3d cov = (c.pos[p] - mean) * (c.pos[p] - mean).transpose();
+  for (int e = 0; e < m; ++e) cov += (c.pos[nb[e]] - mean) * (c.pos[nb[e]] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3d lambda = eig.eigenvalues();
+  const double sum = lambda.sum();
+  if (!(sum > 0) || lambda(0) / sum > kPlanarVariation) return Eigen::Vector3d::Zero();
+  return eig.eigenvectors().col(0).normalized();
 }
 
 } // namespace
@@ -125,6 +147,13 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     for (int e = 0; e < m; ++e) dst[e] = entries[e].index;
     out.knn_count[p] = m;
   }
+  out.reach2.assign(n, 0.0);
+  for (int p = 0; p < n; ++p)
+    if (out.knn_count[p] > 0)
+      out.reach2[p] = (out.pos[out.neighbours(p)[out.knn_count[p] - 1]] - out.pos[p]).squaredNorm();
+  out.surface_normals.assign(n, Eigen::Vector3d::Zero());
+  for (int p = 0; p < n; ++p)
+    if (out.usable[p]) out.surface_normals[p] = planeNormal(out, p);
   return true;
 }
 

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <vector>
 
 namespace pcl_ipd {
@@ -17,6 +18,10 @@ struct PreparedCloud {
   std::vector<Eigen::Vector3d> pos;
   std::vector<Eigen::Vector3d> normals; ///< unit input normals, or zero where unknown
   std::vector<char> usable;             ///< finite and not a duplicate of another point
+  /// Unoriented unit normal of the kNN plane fit, zero where the neighbourhood is not planar
+  /// enough for its normal to mean anything (edges, corners, thin parts, sparse points).
+  std::vector<Eigen::Vector3d> surface_normals;
+  std::vector<double> reach2; ///< squared distance to the farthest of the k neighbours
   std::vector<int> knn;                 ///< k entries per point, nearest first, -1 padded
   std::vector<int> knn_count;
   int k = 0;
@@ -27,6 +32,11 @@ struct PreparedCloud {
 
   const int* neighbours(int p) const { return knn.data() + static_cast<std::size_t>(p) * k; }
   int neighbourCount(int p) const { return knn_count[p]; }
+  /// An edge a-b is local when it is no longer than the kNN radius of one of its ends: the
+  /// region growing never bridges a gap wider than its neighbourhoods (e.g. a scan's holes).
+  bool local(int a, int b) const {
+    return (pos[a] - pos[b]).squaredNorm() <= std::max(reach2[a], reach2[b]) * (1 + 1e-9);
+  }
 };
 
 /// Builds the working cloud; sets `message` and returns false when fewer than three distinct

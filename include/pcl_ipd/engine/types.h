@@ -44,6 +44,10 @@ struct Parameters {
   /// edge with, radians, in (0, pi/2]. F1 alone allows anything below pi/2; a tighter bound keeps
   /// noisy or thin parts from folding the surface over.
   double max_normal_deviation = 75.0 * M_PI / 180.0;
+  /// Largest angle between a new triangle's normal and the (unoriented) plane fitted to the
+  /// k nearest neighbours of each of its vertices, radians; only where that fit is planar.
+  /// Stops the surface from folding over itself where scans overlap or noise is high.
+  double max_surface_deviation = 60.0 * M_PI / 180.0;
   /// How often boundary edges are tried again after the mesh around them has grown.
   int retry_passes = 2;
   /// Boundary loops with at most this many edges are closed by ear clipping (0: off).

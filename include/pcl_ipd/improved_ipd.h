@@ -59,7 +59,7 @@ public:
   double getMinimumTriangleAngle() const { return params_.min_triangle_angle; }
 
   /** \brief Largest angle between a new triangle's normal and its neighbours', radians, in
-   * (0, pi/2] (default 75 degrees; pi/2 is the paper's bare F1 test). */
+   * (0, pi) (default 100 degrees; pi/2 is the paper's face F1). */
   void setMaximumNormalDeviation(double angle) { params_.max_normal_deviation = angle; }
   double getMaximumNormalDeviation() const { return params_.max_normal_deviation; }
 

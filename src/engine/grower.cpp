@@ -24,6 +24,7 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       sin_min_angle_(std::sin(params.min_triangle_angle)),
       cos_max_deviation_(std::cos(params.max_normal_deviation)),
       cos_surface_deviation_(std::cos(params.max_surface_deviation)),
+      cos_preferred_fold_(std::cos(params.preferred_max_fold)),
       mesh_(static_cast<int>(cloud.pos.size())), grid_(kGridCell, 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
       mark_(cloud.pos.size(), 0) {
@@ -63,12 +64,8 @@ bool Grower::wellShaped(int a, int b, int c) const {
 // front of it, seen from the triangle that edge already has.
 bool Grower::foldFree(int s, int t, int x) const {
   const int e = mesh_.findEdge(s, t);
-  const Eigen::Vector3d& n = mesh_.normal(mesh_.frontTriangle(e));
-  return inFrontOfEdge(pos_[s], pos_[t], n, pos_[x]) && smoothEnough(n, s, t, x);
-}
-
-bool Grower::smoothEnough(const Eigen::Vector3d& n_old, int a, int b, int c) const {
-  return triangleNormal(a, b, c).dot(n_old) >= cos_max_deviation_;
+  return foldAllowed(pos_[s], pos_[t], mesh_.normal(mesh_.frontTriangle(e)), pos_[x],
+                     cos_max_deviation_);
 }
 
 bool Grower::alongSurface(int a, int b, int c) const {
@@ -76,6 +73,71 @@ bool Grower::alongSurface(int a, int b, int c) const {
   for (int v : {a, b, c}) {
     const Eigen::Vector3d& s = cloud_.surface_normals[v];
     if (s.squaredNorm() > 0 && std::abs(n.dot(s)) < cos_surface_deviation_) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Corner of triangle (v, a, b) at v as an angular interval in the plane with basis (u, w).
+struct Corner {
+  double start, width;
+};
+
+bool cornerOf(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+              const Eigen::Vector3d& n, const Eigen::Vector3d& u, const Eigen::Vector3d& w,
+              Corner& c) {
+  const Eigen::Vector3d da = a - v, db = b - v;
+  const double aa = std::atan2(da.dot(w), da.dot(u)), ab = std::atan2(db.dot(w), db.dot(u));
+  if (da.cross(db).dot(n) <= 0) return false; // winds the other way round the tangent plane
+  c.start = aa;
+  c.width = std::remainder(ab - aa, 2 * M_PI);
+  if (c.width < 0) c.width += 2 * M_PI;
+  return true;
+}
+
+bool cornersOverlap(const Corner& x, const Corner& y) {
+  // Shared edges make corners touch; only a positive overlap counts.
+  constexpr double kSlack = 1e-9;
+  const auto ahead = [](double from, double to) {
+    const double d = std::remainder(to - from, 2 * M_PI);
+    return d < 0 ? d + 2 * M_PI : d;
+  };
+  return ahead(x.start, y.start) < x.width - kSlack || ahead(y.start, x.start) < y.width - kSlack;
+}
+
+} // namespace
+
+// At a vertex whose neighbourhood is planar, the fan of triangles must stay a fan when seen
+// along the surface normal: the new corner may neither overlap an existing one nor wind the
+// other way. On a curved surface two such corners can avoid each other in 3D (one chord passes
+// under the other), so the triangle test alone lets the fan wrap over itself.
+bool Grower::fansStayFlat(int a, int b, int c) const {
+  const Triangle t = {a, b, c};
+  const Eigen::Vector3d nt = triangleNormal(a, b, c);
+  for (int s = 0; s < 3; ++s) {
+    const int v = t[s];
+    Eigen::Vector3d n = cloud_.surface_normals[v];
+    if (n.squaredNorm() == 0 || mesh_.kind(v) == VertexKind::Free) continue;
+    if (n.dot(nt) < 0) n = -n;
+    const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
+    Corner mine, other;
+    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], n, u, w, mine))
+      return false;
+    bool ok = true;
+    mesh_.forEachEdge(v, [&](int e, int) {
+      for (int side = 0; side < 2 && ok; ++side) {
+        const int id = mesh_.edgeTriangle(e, side);
+        if (id < 0) continue;
+        const Triangle& o = mesh_.triangles()[id];
+        const int k = o[0] == v ? 0 : (o[1] == v ? 1 : 2);
+        // Each triangle is met once per incident edge; testing it twice is harmless.
+        if (!cornerOf(pos_[v], pos_[o[(k + 1) % 3]], pos_[o[(k + 2) % 3]], n, u, w, other) ||
+            cornersOverlap(mine, other))
+          ok = false;
+      }
+    });
+    if (!ok) return false;
   }
   return true;
 }
@@ -189,8 +251,37 @@ bool Grower::seedTriangleFor(int p, Triangle& seed) {
   return false;
 }
 
-// Paper §III.A step 4: outward means along +z at the topmost point. Input normals, when given,
-// decide first; a near-vertical seed falls back to "away from the centroid".
+// How strongly the mesh triangles near the seed agree with its winding (positive) or disagree.
+// Across a bend between two consistently oriented triangles, each centre lies on the far side
+// of the other's tangent plane for a convex bend and on the near side for a concave one, so
+// (n_t . d)(n_s . d) < 0 whatever the bend; on gentle bends the normals also simply agree.
+double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) const {
+  const Eigen::Vector3d c = (pos_[seed[0]] + pos_[seed[1]] + pos_[seed[2]]) / 3.0;
+  double vote = 0;
+  std::vector<int> seen;
+  for (int v : seed) {
+    const int* nb = cloud_.neighbours(v);
+    for (int s = 0; s < cloud_.neighbourCount(v); ++s)
+      mesh_.forEachEdge(nb[s], [&](int e, int) {
+        const int t = mesh_.edgeTriangle(e, 0);
+        if (std::find(seen.begin(), seen.end(), t) != seen.end()) return;
+        seen.push_back(t);
+        const Triangle& tri = mesh_.triangles()[t];
+        const Eigen::Vector3d d = c - (pos_[tri[0]] + pos_[tri[1]] + pos_[tri[2]]) / 3.0;
+        const double len = d.norm();
+        if (!(len > 0)) return;
+        const Eigen::Vector3d& nt = mesh_.normal(t);
+        const double bend = -(nt.dot(d) / len) * (n.dot(d) / len);
+        vote += (nt.dot(n) + 2.0 * bend) / len;
+      });
+  }
+  return vote;
+}
+
+// Paper §III.A step 4: outward means along +z at the topmost point. That holds for the first
+// seed only; later seeds follow the input normals, else the mesh already grown next to them,
+// else the paper's rule, and a near-vertical seed far from everything points away from the
+// centroid.
 void Grower::orientSeed(Triangle& seed) const {
   const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
   double vote = 0;
@@ -199,6 +290,7 @@ void Grower::orientSeed(Triangle& seed) const {
         cloud_.normals[seed[0]] + cloud_.normals[seed[1]] + cloud_.normals[seed[2]];
     if (s.norm() > 0.5) vote = s.dot(n);
   }
+  if (vote == 0 && !mesh_.triangles().empty()) vote = meshVote(seed, n);
   if (vote == 0) {
     const double up = n.dot(params_.up.normalized());
     if (std::abs(up) >= 0.1)
@@ -216,7 +308,8 @@ void Grower::processEdge(int i, int j) {
   const int t0 = mesh_.frontTriangle(e);
   const int k = mesh_.thirdVertex(t0, i, j);
   const Eigen::Vector3d nij = mesh_.normal(t0);
-  const InfluenceRegion region = buildRegion(mesh_, pos_, i, j, nij, params_.theta);
+  const InfluenceRegion region =
+      buildRegion(mesh_, pos_, i, j, nij, params_.theta, cos_max_deviation_);
 
   // Candidates: kNN(Pi) and kNN(Pj), plus the front neighbours so that ears can always close.
   ++mark_now_;
@@ -226,7 +319,8 @@ void Grower::processEdge(int i, int j) {
     mark_[g] = mark_now_;
     if (mesh_.kind(g) == VertexKind::Fixed || !region.contains(pos_[g])) return;
     if (!wellShaped(i, j, g)) return;
-    candidates_.push_back({candidateEnergy(pos_[i], pos_[j], pos_[g], params_.energy), g});
+    const int tier = triangleNormal(i, j, g).dot(nij) < cos_preferred_fold_ ? 1 : 0;
+    candidates_.push_back({candidateEnergy(pos_[i], pos_[j], pos_[g], params_.energy), g, tier});
   };
   consider(mesh_.frontIn(i));
   consider(mesh_.frontOut(j));
@@ -252,8 +346,8 @@ bool Grower::tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g) {
   // An existing edge may only be glued: a front edge running the way the new triangle needs.
   if (has_ig ? !mesh_.isFrontEdge(g, i) : !cloud_.local(i, g)) return false;
   if (has_jg ? !mesh_.isFrontEdge(j, g) : !cloud_.local(j, g)) return false;
-  if (!inFrontOfEdge(pos_[i], pos_[j], nij, pos_[g]) || !smoothEnough(nij, i, j, g)) return false;
-  if (!alongSurface(i, j, g)) return false;
+  if (!foldAllowed(pos_[i], pos_[j], nij, pos_[g], cos_max_deviation_)) return false;
+  if (!alongSurface(i, j, g) || !fansStayFlat(i, j, g)) return false;
   if (has_ig && !foldFree(g, i, j)) return false;
   if (has_jg && !foldFree(j, g, i)) return false;
   if (!integrity_.fits(i, j, g)) return false;
@@ -298,11 +392,12 @@ bool Grower::earFor(int s, int t, int x, const Eigen::Vector3d& n_st,
   const bool has_tx = mesh_.findEdge(t, x) != -1, has_xs = mesh_.findEdge(x, s) != -1;
   if (has_tx ? !mesh_.isFrontEdge(t, x) : !cloud_.local(t, x)) return false;
   if (has_xs ? !mesh_.isFrontEdge(x, s) : !cloud_.local(x, s)) return false;
-  if (!inFrontOfEdge(pos_[s], pos_[t], n_st, pos_[x]) || !smoothEnough(n_st, s, t, x)) return false;
-  if (!alongSurface(s, t, x)) return false;
+  if (!foldAllowed(pos_[s], pos_[t], n_st, pos_[x], cos_max_deviation_)) return false;
+  if (!alongSurface(s, t, x) || !fansStayFlat(s, t, x)) return false;
   if (has_tx && !foldFree(t, x, s)) return false;
   if (has_xs && !foldFree(x, s, t)) return false;
-  const InfluenceRegion region = buildRegion(mesh_, pos_, s, t, n_st, params_.theta);
+  const InfluenceRegion region =
+      buildRegion(mesh_, pos_, s, t, n_st, params_.theta, cos_max_deviation_);
   if (!region.contains(pos_[x])) return false;
   if (!integrity_.fits(s, t, x, pending)) return false;
   ear.tri = {s, t, x};

@@ -34,6 +34,10 @@ public:
   bool cancelled() const { return cancelled_; }
   int components() const { return components_; }
   std::size_t usedPoints() const { return used_; }
+  /// Gluing front edge s->t to a triangle whose third vertex is x stays within the fold limit.
+  bool foldFree(int s, int t, int x) const;
+  /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.
+  bool fansStayFlat(int a, int b, int c) const;
   /// Asks the progress callback; false once the user has cancelled.
   bool reportProgress(const char* stage);
 
@@ -41,7 +45,9 @@ private:
   struct Candidate {
     double energy;
     int index;
+    int tier = 0; ///< 1 when the candidate folds the surface beyond preferred_max_fold
     bool operator<(const Candidate& o) const {
+      if (tier != o.tier) return tier < o.tier;
       return energy < o.energy || (energy == o.energy && index < o.index);
     }
   };
@@ -54,15 +60,13 @@ private:
   bool findSeed(Triangle& seed);
   bool seedTriangleFor(int p, Triangle& seed);
   void orientSeed(Triangle& seed) const;
+  double meshVote(const Triangle& seed, const Eigen::Vector3d& n) const;
   void drain();
   void retryBoundaries();
   void processEdge(int i, int j);
   bool tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g);
   bool earFor(int s, int t, int x, const Eigen::Vector3d& n_st, const IndexedTriangle& pending,
               Ear& ear);
-  bool foldFree(int s, int t, int x) const;
-  /// Triangle (a,b,c) turns by at most max_normal_deviation from a neighbour of normal n_old.
-  bool smoothEnough(const Eigen::Vector3d& n_old, int a, int b, int c) const;
   /// Triangle (a,b,c) lies within max_surface_deviation of its vertices' kNN planes.
   bool alongSurface(int a, int b, int c) const;
   bool wellShaped(int a, int b, int c) const;
@@ -76,6 +80,7 @@ private:
   double sin_min_angle_;
   double cos_max_deviation_;
   double cos_surface_deviation_;
+  double cos_preferred_fold_;
 
   MeshState mesh_;
   TriangleGrid grid_;

@@ -34,12 +34,9 @@ bool earCost(Grower& g, const std::vector<Eigen::Vector3d>& pos, int a, int b, i
   const Eigen::Vector3d &pa = pos[a], &pb = pos[b], &pc = pos[c];
   if (sinMinAngle(pa, pb, pc) <= 0) return false;
   if (!last && (mesh.findEdge(c, a) != -1 || !g.cloud().local(c, a))) return false;
-  const auto front = [&](int s, int t, int x) {
-    const int e = mesh.findEdge(s, t);
-    return inFrontOfEdge(pos[s], pos[t], mesh.normal(mesh.frontTriangle(e)), pos[x]);
-  };
-  if (!front(a, b, c) || !front(b, c, a) || (last && !front(c, a, b))) return false;
-  if (!g.integrity().fits(a, b, c)) return false;
+  if (!g.foldFree(a, b, c) || !g.foldFree(b, c, a) || (last && !g.foldFree(c, a, b)))
+    return false;
+  if (!g.fansStayFlat(a, b, c) || !g.integrity().fits(a, b, c)) return false;
   cost = last ? 0.0 : (pc - pa).norm();
   return true;
 }

@@ -39,10 +39,12 @@ bool renewal(const MeshState& mesh, const std::vector<Eigen::Vector3d>& pos, int
 } // namespace
 
 InfluenceRegion buildRegion(const MeshState& mesh, const std::vector<Eigen::Vector3d>& pos, int i,
-                            int j, const Eigen::Vector3d& nij, double theta) {
+                            int j, const Eigen::Vector3d& nij, double theta, double cos_fold) {
   InfluenceRegion r;
   r.pi = pos[i];
   r.pj = pos[j];
+  r.nij = nij;
+  r.cos_fold = cos_fold;
   const Eigen::Vector3d eij = (r.pj - r.pi).normalized();
   const double t = std::tan(theta);
   r.n1 = nij.cross(eij).normalized();                         // eq. (1)

@@ -153,11 +153,14 @@ bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
   return false;
 }
 
-bool inFrontOfEdge(const Vec& s, const Vec& t, const Vec& n, const Vec& x) {
-  const Vec e = t - s;
-  const double len = e.norm();
-  // Strict, with a margin: an almost flat fold would pass a bare sign test.
-  return n.cross(e).dot(x - s) > 1e-6 * len * len;
+bool foldAllowed(const Vec& s, const Vec& t, const Vec& n, const Vec& x, double cos_max) {
+  const double len = (t - s).norm();
+  const Vec e = (t - s) / len, d = x - s;
+  // In the plane across the edge: `ahead` along the old triangle's outward direction from the
+  // edge, `up` along its normal. The new triangle's normal turns by atan2(|up|, ahead).
+  const double ahead = n.cross(e).dot(d), up = n.dot(d);
+  // A margin, so that a fold right at the limit is not decided by rounding.
+  return ahead - cos_max * std::hypot(ahead, up) > 1e-6 * len;
 }
 
 IndexedTriangle IntegrityChecker::make(int a, int b, int c) const {

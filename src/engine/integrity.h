@@ -24,10 +24,11 @@ struct IndexedTriangle {
 /// size counts as meeting, so the answer errs on the safe side.
 bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u);
 
-/// The fold test of a glued edge s->t whose existing triangle has unit normal `n`: the new
-/// triangle's third vertex x must lie strictly in front of the edge (the F1 side).
-bool inFrontOfEdge(const Eigen::Vector3d& s, const Eigen::Vector3d& t, const Eigen::Vector3d& n,
-                   const Eigen::Vector3d& x);
+/// The fold test of edge s->t whose existing triangle has unit normal `n`: the new triangle
+/// (s, t, x) must turn away from it by less than the angle whose cosine is `cos_max`. With
+/// cos_max = 0 this is the paper's F1 (x strictly in front of the edge).
+bool foldAllowed(const Eigen::Vector3d& s, const Eigen::Vector3d& t, const Eigen::Vector3d& n,
+                 const Eigen::Vector3d& x, double cos_max);
 
 /// Tests planned triangles against the mesh through the triangle grid.
 class IntegrityChecker {

@@ -36,6 +36,8 @@ public:
   void setStatus(int e, EdgeStatus s) { edges_[e].status = s; }
   /// The one triangle of a front edge.
   int frontTriangle(int e) const { return edges_[e].tri[0]; }
+  /// Triangle `side` (0 or 1) of edge e; -1 for side 1 of a front edge.
+  int edgeTriangle(int e, int side) const { return edges_[e].tri[side]; }
   /// Vertex of triangle t that is neither a nor b.
   int thirdVertex(int t, int a, int b) const;
 

@@ -75,9 +75,15 @@ std::string validateParameters(const Parameters& p) {
   else if (!(p.min_triangle_angle >= 0 && p.min_triangle_angle < M_PI / 3))
     why << "minimum triangle angle must be in [0, pi/3) radians (got " << p.min_triangle_angle
         << ")";
-  else if (!(p.max_normal_deviation > 0 && p.max_normal_deviation <= M_PI / 2))
-    why << "maximum normal deviation must be in (0, pi/2] radians (got " << p.max_normal_deviation
+  else if (!(p.max_normal_deviation > 0 && p.max_normal_deviation < M_PI))
+    why << "maximum normal deviation must be in (0, pi) radians (got " << p.max_normal_deviation
         << ")";
+  else if (!(p.preferred_max_fold > 0 && p.preferred_max_fold < M_PI))
+    why << "preferred maximum fold must be in (0, pi) radians (got " << p.preferred_max_fold
+        << ")";
+  else if (!(p.max_surface_deviation > 0 && p.max_surface_deviation <= M_PI / 2))
+    why << "maximum surface deviation must be in (0, pi/2] radians (got "
+        << p.max_surface_deviation << ")";
   else if (p.retry_passes < 0)
     why << "retry passes must not be negative (got " << p.retry_passes << ")";
   else if (p.max_hole_edges < 0)

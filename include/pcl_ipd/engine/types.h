@@ -41,9 +41,12 @@ struct Parameters {
   /// Candidates whose triangle has a smaller angle are never taken (degeneracy guard), radians.
   double min_triangle_angle = 1.0 * M_PI / 180.0;
   /// Largest angle between the normals of a new triangle and each mesh triangle it shares an
-  /// edge with, radians, in (0, pi/2]. F1 alone allows anything below pi/2; a tighter bound keeps
-  /// noisy or thin parts from folding the surface over.
-  double max_normal_deviation = 75.0 * M_PI / 180.0;
+  /// edge with, radians, in (0, pi). pi/2 is the paper's face F1 (candidates strictly in front
+  /// of the edge); a little more lets the front cross 90-degree creases (CAD parts, boxes).
+  double max_normal_deviation = 100.0 * M_PI / 180.0;
+  /// Candidates that turn the surface by more than this (radians) are tried only after every
+  /// smoother one has failed: E' alone would happily fold the front under a sharp corner.
+  double preferred_max_fold = 60.0 * M_PI / 180.0;
   /// Largest angle between a new triangle's normal and the (unoriented) plane fitted to the
   /// k nearest neighbours of each of its vertices, radians; only where that fit is planar.
   /// Stops the surface from folding over itself where scans overlap or noise is high.
@@ -75,7 +78,8 @@ public:
   virtual ~GrowthObserver() = default;
   /// A new component starts with this seed triangle (already oriented).
   virtual void seed(int /*component*/, const std::array<int, 3>& /*triangle*/) {}
-  /// A triangle was added while processing active edge from -> to.
+  /// A triangle was added while processing active edge from -> to; seed triangles and closed
+  /// holes are reported too (a seed with from = to = -1), so the events replay the whole mesh.
   virtual void triangle(const std::array<int, 3>& /*triangle*/, int /*from*/, int /*to*/) {}
   /// The directed front edge from -> to found no candidate and became a boundary edge.
   virtual void boundary(int /*from*/, int /*to*/) {}

@@ -161,7 +161,9 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   constexpr int kChunk = 16384;
   for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
     const int end = std::min(n, begin + kChunk);
+#ifdef _OPENMP
 #pragma omp parallel for schedule(static)
+#endif
     for (int p = begin; p < end; ++p) {
       pcl::Indices nn;
       std::vector<float> d2;

@@ -20,8 +20,7 @@ using Vec = Eigen::Vector3d;
 
 // algorithm.md §6.2: Pi = 0, Pj = x, old triangle (Pj, Pi, Pk) below the edge, N = +z.
 struct RegionFixture : ::testing::Test {
-  std::vector<Vec> pos{Vec(0, 0, 0), Vec(1, 0, 0), Vec(0.5, -1, 0), Vec(-0.5, 1, 0),
-                       Vec(-1, 0, 0)};
+  std::vector<Vec> pos{Vec(0, 0, 0), Vec(1, 0, 0), Vec(0.5, -1, 0), Vec(-0.5, 1, 0), Vec(-1, 0, 0)};
   MeshState mesh{5};
   std::vector<std::pair<int, int>> front;
   void SetUp() override { mesh.addTriangle({1, 0, 2}, Vec::UnitZ(), front); }
@@ -39,11 +38,11 @@ TEST_F(RegionFixture, FacesMatchThePaperEquations) {
 
 TEST_F(RegionFixture, OpenRegionFlaresOutward) {
   const InfluenceRegion r = region();
-  EXPECT_TRUE(r.contains(Vec(0.5, 0.1, 0)));   // just in front of the edge
-  EXPECT_TRUE(r.contains(Vec(-0.5, 1, 0)));    // base angle 117 degrees < 135
+  EXPECT_TRUE(r.contains(Vec(0.5, 0.1, 0))); // just in front of the edge
+  EXPECT_TRUE(r.contains(Vec(-0.5, 1, 0)));  // base angle 117 degrees < 135
   EXPECT_TRUE(r.contains(Vec(2, 1.5, 0)));
-  EXPECT_TRUE(r.contains(Vec(0.5, 0.5, 5)));   // open along the normal
-  EXPECT_FALSE(r.contains(Vec(-1.5, 1, 0)));   // 146 degrees
+  EXPECT_TRUE(r.contains(Vec(0.5, 0.5, 5))); // open along the normal
+  EXPECT_FALSE(r.contains(Vec(-1.5, 1, 0))); // 146 degrees
   EXPECT_FALSE(r.contains(Vec(2.5, 1, 0)));
   EXPECT_FALSE(r.contains(Vec(0.5, -0.1, 0))); // behind the edge
   EXPECT_FALSE(r.contains(Vec(0.5, 0, 0)));    // on the edge's line (F1 is strict)
@@ -136,11 +135,11 @@ protected:
 TEST_P(Conflict, DisjointAndPiercing) {
   const auto base = t(0, 1, 2, Vec(0, 0, 0), Vec(1, 0, 0), Vec(0, 1, 0));
   EXPECT_FALSE(trianglesConflict(base, t(3, 4, 5, Vec(0, 0, 1), Vec(1, 0, 1), Vec(0, 1, 1))));
-  EXPECT_TRUE(trianglesConflict(base, t(3, 4, 5, Vec(0.2, 0.2, -1), Vec(0.3, 0.2, 1),
-                                        Vec(0.2, 0.3, 1))));
+  EXPECT_TRUE(
+      trianglesConflict(base, t(3, 4, 5, Vec(0.2, 0.2, -1), Vec(0.3, 0.2, 1), Vec(0.2, 0.3, 1))));
   // Coplanar overlap without shared vertices.
-  EXPECT_TRUE(trianglesConflict(base, t(3, 4, 5, Vec(0.1, 0.1, 0), Vec(2, 0.1, 0),
-                                        Vec(0.1, 2, 0))));
+  EXPECT_TRUE(
+      trianglesConflict(base, t(3, 4, 5, Vec(0.1, 0.1, 0), Vec(2, 0.1, 0), Vec(0.1, 2, 0))));
 }
 
 TEST_P(Conflict, SharedEdge) {
@@ -159,11 +158,11 @@ TEST_P(Conflict, SharedVertex) {
   // Overlapping sectors.
   EXPECT_TRUE(trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(1, 1, 0), Vec(-1, 1, 0))));
   // The far edge of one pierces the other.
-  EXPECT_TRUE(trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(0.3, 0.3, -1),
-                                        Vec(0.3, 0.3, 1))));
+  EXPECT_TRUE(
+      trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(0.3, 0.3, -1), Vec(0.3, 0.3, 1))));
   // An edge from the shared vertex runs inside the other triangle.
-  EXPECT_TRUE(trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(0.3, 0.3, 0),
-                                        Vec(0.3, 0.3, 1))));
+  EXPECT_TRUE(
+      trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(0.3, 0.3, 0), Vec(0.3, 0.3, 1))));
 }
 
 INSTANTIATE_TEST_SUITE_P(Scales, Conflict,
@@ -183,7 +182,7 @@ TEST(Fold, AngleBetweenTheTriangles) {
 
 TEST(Neighbourhood, DuplicatesNonFiniteAndScale) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<Vec> pts{Vec(0, 0, 0), Vec(2, 0, 0), Vec(0, 2, 0), Vec(2, 2, 0),
+  std::vector<Vec> pts{Vec(0, 0, 0), Vec(2, 0, 0),   Vec(0, 2, 0), Vec(2, 2, 0),
                        Vec(0, 0, 0), Vec(nan, 0, 0), Vec(1, 1, 0)};
   const int n = static_cast<int>(pts.size());
   std::vector<int> lists;

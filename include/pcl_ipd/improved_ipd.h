@@ -6,8 +6,8 @@
 #include <pcl_ipd/engine/types.h>
 
 #include <pcl/PolygonMesh.h>
-#include <pcl/Vertices.h>
 #include <pcl/surface/reconstruction.h>
+#include <pcl/Vertices.h>
 
 #include <string>
 #include <vector>
@@ -25,8 +25,7 @@ namespace pcl {
  * they index output.cloud of reconstruct(pcl::PolygonMesh&). Per-point outputs are sized like
  * the input cloud.
  */
-template <typename PointInT>
-class ImprovedIPD : public MeshConstruction<PointInT> {
+template <typename PointInT> class ImprovedIPD : public MeshConstruction<PointInT> {
 public:
   using Ptr = shared_ptr<ImprovedIPD<PointInT>>;
   using ConstPtr = shared_ptr<const ImprovedIPD<PointInT>>;
@@ -63,6 +62,16 @@ public:
   void setMaximumNormalDeviation(double angle) { params_.max_normal_deviation = angle; }
   double getMaximumNormalDeviation() const { return params_.max_normal_deviation; }
 
+  /** \brief Candidates turning the surface by more than this (radians) are tried only after
+   * every smoother one failed (default 60 degrees). */
+  void setPreferredMaximumFold(double angle) { params_.preferred_max_fold = angle; }
+  double getPreferredMaximumFold() const { return params_.preferred_max_fold; }
+
+  /** \brief Largest angle between a triangle and the plane fitted to its vertices' neighbours,
+   * radians, in (0, pi/2]; pi/2 switches the test off (default 60 degrees). */
+  void setMaximumSurfaceDeviation(double angle) { params_.max_surface_deviation = angle; }
+  double getMaximumSurfaceDeviation() const { return params_.max_surface_deviation; }
+
   /** \brief How often boundary edges are retried once the mesh has grown (default 2). */
   void setRetryPasses(int passes) { params_.retry_passes = passes; }
   int getRetryPasses() const { return params_.retry_passes; }
@@ -83,7 +92,8 @@ public:
   void setParameters(const pcl_ipd::Parameters& params) { params_ = params; }
   const pcl_ipd::Parameters& getParameters() const { return params_; }
 
-  /** \brief Called during the run; return false from it to cancel (a partial mesh results). */
+  /** \brief Called during the run, always on the thread that called reconstruct(); return
+   * false from it to cancel (a consistent partial mesh results). */
   void setProgressCallback(pcl_ipd::ProgressCallback callback) { progress_ = std::move(callback); }
 
   /** \brief Receives every growth event, with indices into the input cloud (may be null). */
@@ -120,7 +130,7 @@ private:
   pcl_ipd::ProgressCallback progress_;
   pcl_ipd::GrowthObserver* observer_ = nullptr;
 
-  pcl::Indices usable_;   ///< cloud indices of the finite points among indices_
+  pcl::Indices usable_; ///< cloud indices of the finite points among indices_
   std::vector<int> point_states_;
   std::vector<int> part_ids_;
   std::vector<pcl::Indices> boundary_loops_;

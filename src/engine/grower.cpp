@@ -11,10 +11,9 @@ namespace pcl_ipd {
 namespace detail {
 namespace {
 
-// Triangle-grid cells of two median spacings hold a handful of triangles each.
-constexpr double kGridCell = 2.0;
-// Triangles between two progress reports; small enough for a responsive cancel.
-constexpr std::size_t kReportEvery = 2048;
+// Triangles, or processed edges and seed candidates, between two progress reports: small enough
+// for a responsive cancel, large enough to cost nothing.
+constexpr std::size_t kReportEvery = 4096;
 
 } // namespace
 
@@ -25,7 +24,8 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       cos_max_deviation_(std::cos(params.max_normal_deviation)),
       cos_surface_deviation_(std::cos(params.max_surface_deviation)),
       cos_preferred_fold_(std::cos(params.preferred_max_fold)),
-      mesh_(static_cast<int>(cloud.pos.size())), grid_(kGridCell, 2 * cloud.usable_count),
+      mesh_(static_cast<int>(cloud.pos.size())),
+      grid_(std::max(1.0, cloud.median_reach), 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
       mark_(cloud.pos.size(), 0) {
   const int n = static_cast<int>(pos_.size());
@@ -122,8 +122,7 @@ bool Grower::fansStayFlat(int a, int b, int c) const {
     if (n.dot(nt) < 0) n = -n;
     const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
     Corner mine, other;
-    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], n, u, w, mine))
-      return false;
+    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], n, u, w, mine)) return false;
     bool ok = true;
     mesh_.forEachEdge(v, [&](int e, int) {
       for (int side = 0; side < 2 && ok; ++side) {
@@ -174,9 +173,14 @@ void Grower::run() {
     commit(seed, -1, -1);
     if (callbacks_.observer) callbacks_.observer->seed(component, seed);
     drain();
-    retryBoundaries();
+    // Only this component's edges: retrying every earlier one per component is quadratic.
+    retryBoundaries(boundary_edges_);
+    settled_.insert(settled_.end(), boundary_edges_.begin(), boundary_edges_.end());
+    boundary_edges_.clear();
     if (callbacks_.observer) callbacks_.observer->componentDone(component);
   }
+  // Once everything is seeded, fronts of different components may meet and zip.
+  retryBoundaries(settled_);
   if (!cancelled_) reportProgress("growth");
 }
 
@@ -185,29 +189,36 @@ void Grower::drain() {
     const auto [i, j] = queue_.front();
     queue_.pop_front();
     processEdge(i, j);
+    if (++work_ % kReportEvery == 0) reportProgress("growth");
   }
 }
 
 // Edges that found nothing may find a candidate once the mesh around them has grown (the
-// paper's criticism (3) of IPD's fixed regions).
-void Grower::retryBoundaries() {
+// paper's criticism (3) of IPD's fixed regions). Edges still boundary afterwards stay in `edges`.
+void Grower::retryBoundaries(std::vector<int>& edges) {
   for (int pass = 0; pass < params_.retry_passes && !cancelled_; ++pass) {
     const std::size_t before = mesh_.triangles().size();
-    std::vector<int> edges;
-    edges.swap(boundary_edges_);
-    for (int e : edges) {
+    std::vector<int> batch;
+    batch.swap(edges);
+    for (int e : batch) {
       if (mesh_.status(e) != EdgeStatus::Boundary) continue;
       const int a = mesh_.edgeVertex(e, 0), b = mesh_.edgeVertex(e, 1);
       mesh_.setStatus(e, EdgeStatus::Active);
       queue_.push_back(mesh_.isFrontEdge(a, b) ? std::make_pair(a, b) : std::make_pair(b, a));
     }
+    // processEdge files the edges that fail again in boundary_edges_.
+    std::vector<int> saved;
+    saved.swap(boundary_edges_);
     drain();
+    edges.swap(boundary_edges_);
+    boundary_edges_.swap(saved);
     if (mesh_.triangles().size() == before) break;
   }
 }
 
 bool Grower::findSeed(Triangle& seed) {
-  for (; seed_cursor_ < seed_order_.size(); ++seed_cursor_) {
+  for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
+    if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
     const int p = seed_order_[seed_cursor_];
     if (seed_rejected_[p] || mesh_.kind(p) != VertexKind::Free) continue;
     if (seedTriangleFor(p, seed)) return true;
@@ -354,6 +365,7 @@ bool Grower::tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g) {
 
   const Triangle t = {i, j, g};
   const bool merge = mesh_.kind(g) == VertexKind::Front && !has_ig && !has_jg;
+  if (merge && integrity_.coversMesh(i, j, g)) return false;
   if (!merge) { // A: free point, B/C: ear at i or j, D: a loop of three closes
     commit(t, i, j);
     return true;

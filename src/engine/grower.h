@@ -62,7 +62,7 @@ private:
   void orientSeed(Triangle& seed) const;
   double meshVote(const Triangle& seed, const Eigen::Vector3d& n) const;
   void drain();
-  void retryBoundaries();
+  void retryBoundaries(std::vector<int>& edges);
   void processEdge(int i, int j);
   bool tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g);
   bool earFor(int s, int t, int x, const Eigen::Vector3d& n_st, const IndexedTriangle& pending,
@@ -86,7 +86,8 @@ private:
   TriangleGrid grid_;
   IntegrityChecker integrity_;
   std::deque<std::pair<int, int>> queue_;
-  std::vector<int> boundary_edges_;
+  std::vector<int> boundary_edges_; ///< marked boundary since the last hand-over
+  std::vector<int> settled_;        ///< boundary after their own component's retries
   std::vector<std::pair<int, int>> new_front_;
 
   std::vector<int> seed_order_;
@@ -101,6 +102,7 @@ private:
   int components_ = 0;
   std::size_t used_ = 0;
   std::size_t last_report_ = 0;
+  std::size_t work_ = 0; ///< edges processed and seed points examined, for progress reports
   bool cancelled_ = false;
 };
 

@@ -16,7 +16,8 @@ std::vector<std::vector<int>> frontLoops(const MeshState& mesh) {
     if (seen[v] || mesh.kind(v) != VertexKind::Front) continue;
     std::vector<int> loop;
     // Bounded by n so that a broken invariant can never hang the caller.
-    for (int x = v; x != -1 && !seen[x] && static_cast<int>(loop.size()) < n; x = mesh.frontOut(x)) {
+    for (int x = v; x != -1 && !seen[x] && static_cast<int>(loop.size()) < n;
+         x = mesh.frontOut(x)) {
       seen[x] = 1;
       loop.push_back(x);
     }
@@ -28,14 +29,13 @@ std::vector<std::vector<int>> frontLoops(const MeshState& mesh) {
 namespace {
 
 // One ear (a, b, c) of the loop, b being removed; its cost is the length of the new edge.
-bool earCost(Grower& g, const std::vector<Eigen::Vector3d>& pos, int a, int b, int c,
-             bool last, double& cost) {
+bool earCost(Grower& g, const std::vector<Eigen::Vector3d>& pos, int a, int b, int c, bool last,
+             double& cost) {
   const MeshState& mesh = g.mesh();
   const Eigen::Vector3d &pa = pos[a], &pb = pos[b], &pc = pos[c];
   if (sinMinAngle(pa, pb, pc) <= 0) return false;
   if (!last && (mesh.findEdge(c, a) != -1 || !g.cloud().local(c, a))) return false;
-  if (!g.foldFree(a, b, c) || !g.foldFree(b, c, a) || (last && !g.foldFree(c, a, b)))
-    return false;
+  if (!g.foldFree(a, b, c) || !g.foldFree(b, c, a) || (last && !g.foldFree(c, a, b))) return false;
   if (!g.fansStayFlat(a, b, c) || !g.integrity().fits(a, b, c)) return false;
   cost = last ? 0.0 : (pc - pa).norm();
   return true;

@@ -10,7 +10,8 @@ namespace detail {
 namespace {
 
 // Angle between u and v seen along n (both projected onto the plane normal to n).
-double projectedAngle(const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
+double projectedAngle(const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                      const Eigen::Vector3d& n) {
   const Eigen::Vector3d a = u - u.dot(n) * n, b = v - v.dot(n) * n;
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
@@ -47,9 +48,9 @@ InfluenceRegion buildRegion(const MeshState& mesh, const std::vector<Eigen::Vect
   r.cos_fold = cos_fold;
   const Eigen::Vector3d eij = (r.pj - r.pi).normalized();
   const double t = std::tan(theta);
-  r.n1 = nij.cross(eij).normalized();                         // eq. (1)
-  r.n2 = ((r.n1 - t * eij).cross(nij)).normalized();          // eq. (2): norm(PjPi) = -eij
-  r.n3 = (nij.cross(r.n1 + t * eij)).normalized();            // eq. (3)
+  r.n1 = nij.cross(eij).normalized();                // eq. (1)
+  r.n2 = ((r.n1 - t * eij).cross(nij)).normalized(); // eq. (2): norm(PjPi) = -eij
+  r.n3 = (nij.cross(r.n1 + t * eij)).normalized();   // eq. (3)
 
   Eigen::Vector3d d;
   if (renewal(mesh, pos, i, j, r, r.n2, nij, d)) r.n2 = d.cross(nij).normalized(); // eq. (4)

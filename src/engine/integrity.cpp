@@ -163,6 +163,56 @@ bool foldAllowed(const Vec& s, const Vec& t, const Vec& n, const Vec& x, double 
   return ahead - cos_max * std::hypot(ahead, up) > 1e-6 * len;
 }
 
+namespace {
+
+// Strict overlap of two triangles in a plane (separating-axis test on their six edge normals):
+// triangles that only touch along an edge or at a vertex do not overlap.
+bool overlap2D(const Eigen::Vector2d t[3], const Eigen::Vector2d u[3], double tol) {
+  const Eigen::Vector2d* sets[2] = {t, u};
+  for (const Eigen::Vector2d* s : sets)
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector2d d = s[(e + 1) % 3] - s[e];
+      const Eigen::Vector2d axis(-d.y(), d.x());
+      double lo_t = 1e300, hi_t = -1e300, lo_u = 1e300, hi_u = -1e300;
+      for (int k = 0; k < 3; ++k) {
+        lo_t = std::min(lo_t, axis.dot(t[k]));
+        hi_t = std::max(hi_t, axis.dot(t[k]));
+        lo_u = std::min(lo_u, axis.dot(u[k]));
+        hi_u = std::max(hi_u, axis.dot(u[k]));
+      }
+      const double slack = tol * axis.norm();
+      if (hi_t <= lo_u + slack || hi_u <= lo_t + slack) return false;
+    }
+  return true;
+}
+
+} // namespace
+
+bool IntegrityChecker::coversMesh(int a, int b, int c) {
+  const IndexedTriangle t = make(a, b, c);
+  const Vec n = (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).normalized();
+  const Vec u = n.unitOrthogonal(), w = n.cross(u);
+  double size = 0;
+  for (int s = 0; s < 3; ++s) size = std::max(size, (t.p[s] - t.p[(s + 1) % 3]).norm());
+  const double reach = 0.5 * size;
+  const Vec lo = t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]) - Vec::Constant(reach);
+  const Vec hi = t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2]) + Vec::Constant(reach);
+  grid_.query(lo, hi, ids_);
+  Eigen::Vector2d pt[3], pu[3];
+  for (int s = 0; s < 3; ++s) pt[s] = {(t.p[s] - t.p[0]).dot(u), (t.p[s] - t.p[0]).dot(w)};
+  for (int id : ids_) {
+    const Triangle& o = mesh_.triangles()[id];
+    bool near = true;
+    for (int s = 0; s < 3 && near; ++s) {
+      const Vec d = pos_[o[s]] - t.p[0];
+      near = std::abs(d.dot(n)) < reach;
+      pu[s] = {d.dot(u), d.dot(w)};
+    }
+    if (near && overlap2D(pt, pu, 1e-6 * size)) return true;
+  }
+  return false;
+}
+
 IndexedTriangle IntegrityChecker::make(int a, int b, int c) const {
   IndexedTriangle t;
   const int ids[3] = {a, b, c};

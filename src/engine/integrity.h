@@ -39,6 +39,11 @@ public:
 
   /// No existing triangle conflicts with (a,b,c).
   bool fits(int a, int b, int c);
+  /// (a,b,c) would lie over mesh that already exists: some nearby triangle, within half the
+  /// new triangle's size of its plane, overlaps it when both are seen along its normal. A front
+  /// merge (case E) across unmeshed surface never does; a bridge across a meshed strip between
+  /// two holes does, and would add a spurious handle.
+  bool coversMesh(int a, int b, int c);
   /// Same, also against one extra triangle not yet in the mesh (the first half of a merge).
   bool fits(int a, int b, int c, const IndexedTriangle& extra);
 

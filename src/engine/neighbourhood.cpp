@@ -23,11 +23,14 @@ struct Entry {
   bool operator<(const Entry& o) const { return d2 < o.d2 || (d2 == o.d2 && index < o.index); }
 };
 
-bool finite(const Eigen::Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+bool finite(const Eigen::Vector3d& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
 
 // Sorted, de-duplicated neighbour entries of p among the usable points; ties broken by index so
 // that the result never depends on the search structure's order.
-void collect(const EngineInput& in, const std::vector<char>& usable, int p, std::vector<Entry>& out) {
+void collect(const EngineInput& in, const std::vector<char>& usable, int p,
+             std::vector<Entry>& out) {
   const auto& pts = *in.points;
   const int n = static_cast<int>(pts.size());
   out.clear();
@@ -151,6 +154,14 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   for (int p = 0; p < n; ++p)
     if (out.knn_count[p] > 0)
       out.reach2[p] = (out.pos[out.neighbours(p)[out.knn_count[p] - 1]] - out.pos[p]).squaredNorm();
+  std::vector<double> reach;
+  for (int p = 0; p < n; ++p)
+    if (out.knn_count[p] > 0) reach.push_back(out.reach2[p]);
+  if (!reach.empty()) {
+    auto mid = reach.begin() + reach.size() / 2;
+    std::nth_element(reach.begin(), mid, reach.end());
+    out.median_reach = std::sqrt(*mid);
+  }
   out.surface_normals.assign(n, Eigen::Vector3d::Zero());
   for (int p = 0; p < n; ++p)
     if (out.usable[p]) out.surface_normals[p] = planeNormal(out, p);

@@ -22,7 +22,8 @@ struct PreparedCloud {
   /// enough for its normal to mean anything (edges, corners, thin parts, sparse points).
   std::vector<Eigen::Vector3d> surface_normals;
   std::vector<double> reach2; ///< squared distance to the farthest of the k neighbours
-  std::vector<int> knn;                 ///< k entries per point, nearest first, -1 padded
+  double median_reach = 0;    ///< median kNN radius, working units
+  std::vector<int> knn;       ///< k entries per point, nearest first, -1 padded
   std::vector<int> knn_count;
   int k = 0;
   std::size_t usable_count = 0;

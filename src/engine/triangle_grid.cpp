@@ -1,31 +1,33 @@
 #include "engine/triangle_grid.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pcl_ipd {
 namespace detail {
-namespace {
-constexpr int kMaxSpan = 16;
-}
 
-TriangleGrid::TriangleGrid(double cell, std::size_t expected) : inv_cell_(1.0 / cell) {
+TriangleGrid::TriangleGrid(double base, std::size_t expected) {
   std::size_t size = 1024;
-  while (size < 4 * expected) size <<= 1;
+  while (size < 2 * expected) size <<= 1;
   mask_ = size - 1;
   head_.assign(size, -1);
+  double cell = base;
+  for (Level& l : levels_) {
+    l.cell = cell;
+    cell *= 4;
+  }
 }
 
-std::size_t TriangleGrid::bucket(std::int64_t x, std::int64_t y, std::int64_t z) const {
+std::size_t TriangleGrid::bucket(int level, std::int64_t x, std::int64_t y, std::int64_t z) const {
   const std::uint64_t h = static_cast<std::uint64_t>(x) * 73856093ULL ^
                           static_cast<std::uint64_t>(y) * 19349663ULL ^
-                          static_cast<std::uint64_t>(z) * 83492791ULL;
+                          static_cast<std::uint64_t>(z) * 83492791ULL ^
+                          static_cast<std::uint64_t>(level) * 2654435761ULL;
   return static_cast<std::size_t>((h ^ (h >> 29)) & mask_);
 }
 
-Eigen::Vector3i TriangleGrid::cellOf(const Eigen::Vector3d& p) const {
-  return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv_cell_)),
-                         static_cast<int>(std::floor(p.y() * inv_cell_)),
-                         static_cast<int>(std::floor(p.z() * inv_cell_)));
+std::int64_t TriangleGrid::cellOf(double v, int level) const {
+  return static_cast<std::int64_t>(std::floor(v / levels_[level].cell));
 }
 
 void TriangleGrid::insert(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -38,19 +40,22 @@ void TriangleGrid::insert(int id, const Eigen::Vector3d& a, const Eigen::Vector3
   }
   lo_[id] = lo;
   hi_[id] = hi;
-  const Eigen::Vector3i c0 = cellOf(lo), c1 = cellOf(hi);
-  // Long triangles (outliers, sparse regions) would fill the table; a list keeps them cheap.
-  if ((c1 - c0).maxCoeff() > kMaxSpan) {
-    big_.push_back(id);
-    return;
-  }
-  for (int x = c0.x(); x <= c1.x(); ++x)
-    for (int y = c0.y(); y <= c1.y(); ++y)
-      for (int z = c0.z(); z <= c1.z(); ++z) {
-        const std::size_t b = bucket(x, y, z);
-        nodes_.push_back({id, head_[b]});
-        head_[b] = static_cast<int>(nodes_.size()) - 1;
-      }
+  const double extent = (hi - lo).maxCoeff();
+  int level = 0;
+  while (level + 1 < kLevels && levels_[level].cell < extent) ++level;
+  levels_[level].ids.push_back(id);
+  const std::size_t slot =
+      bucket(level, cellOf(lo.x(), level), cellOf(lo.y(), level), cellOf(lo.z(), level));
+  nodes_.push_back({id, head_[slot]});
+  head_[slot] = static_cast<int>(nodes_.size()) - 1;
+}
+
+void TriangleGrid::take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                        std::vector<int>& ids) {
+  if (stamp_[id] == now_) return;
+  stamp_[id] = now_;
+  if ((lo_[id].array() <= hi.array()).all() && (hi_[id].array() >= lo.array()).all())
+    ids.push_back(id);
 }
 
 void TriangleGrid::query(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
@@ -60,23 +65,27 @@ void TriangleGrid::query(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
     std::fill(stamp_.begin(), stamp_.end(), 0);
     now_ = 1;
   }
-  const auto take = [&](int id) {
-    if (stamp_[id] == now_) return;
-    stamp_[id] = now_;
-    if ((lo_[id].array() <= hi.array()).all() && (hi_[id].array() >= lo.array()).all())
-      ids.push_back(id);
-  };
-  Eigen::Vector3i c0 = cellOf(lo), c1 = cellOf(hi);
-  // A huge query box visits every cell it spans; clamp it to the big-triangle path instead.
-  if ((c1 - c0).maxCoeff() > kMaxSpan) {
-    for (std::size_t id = 0; id < lo_.size(); ++id) take(static_cast<int>(id));
-    return;
+  for (int level = 0; level < kLevels; ++level) {
+    const Level& l = levels_[level];
+    if (l.ids.empty()) continue;
+    // A triangle filed under cell c reaches at most one cell beyond it.
+    std::int64_t c0[3], c1[3];
+    double cells = 1;
+    for (int d = 0; d < 3; ++d) {
+      c0[d] = cellOf(lo[d] - l.cell, level);
+      c1[d] = cellOf(hi[d], level);
+      cells *= static_cast<double>(c1[d] - c0[d] + 1);
+    }
+    if (cells > static_cast<double>(l.ids.size())) {
+      for (int id : l.ids) take(id, lo, hi, ids);
+      continue;
+    }
+    for (std::int64_t x = c0[0]; x <= c1[0]; ++x)
+      for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
+        for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
+          for (int n = head_[bucket(level, x, y, z)]; n != -1; n = nodes_[n].next)
+            take(nodes_[n].id, lo, hi, ids);
   }
-  for (int id : big_) take(id);
-  for (int x = c0.x(); x <= c1.x(); ++x)
-    for (int y = c0.y(); y <= c1.y(); ++y)
-      for (int z = c0.z(); z <= c1.z(); ++z)
-        for (int n = head_[bucket(x, y, z)]; n != -1; n = nodes_[n].next) take(nodes_[n].id);
 }
 
 } // namespace detail

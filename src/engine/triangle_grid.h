@@ -1,6 +1,10 @@
 #pragma once
-// Spatial hash of triangle bounding boxes, so that a new triangle is tested only against the
+// Spatial index of triangle bounding boxes, so that a new triangle is tested only against the
 // triangles near it (integrity test, paper §III.D).
+//
+// A loose multi-level grid: level L has cells of base * 4^L, a triangle lives in exactly one cell
+// (the one holding its box's low corner) of the finest level whose cell is at least as large as
+// the box. Sparse scans (LiDAR rings, outliers) then cost a few coarse cells, not a list scan.
 
 #include <Eigen/Core>
 
@@ -12,8 +16,8 @@ namespace detail {
 
 class TriangleGrid {
 public:
-  /// `cell` is the cell edge in working units; `expected` sizes the hash table.
-  TriangleGrid(double cell, std::size_t expected);
+  /// `base` is the finest cell edge in working units; `expected` sizes the hash table.
+  TriangleGrid(double base, std::size_t expected);
 
   void insert(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
@@ -21,19 +25,24 @@ public:
   void query(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& ids);
 
 private:
+  static constexpr int kLevels = 12;
   struct Node {
     int id;
     int next;
   };
-  std::size_t bucket(std::int64_t x, std::int64_t y, std::int64_t z) const;
-  Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const;
+  struct Level {
+    double cell = 0;
+    std::vector<int> ids; // everything at this level, for queries that span more cells
+  };
+  std::size_t bucket(int level, std::int64_t x, std::int64_t y, std::int64_t z) const;
+  std::int64_t cellOf(double v, int level) const;
+  void take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& ids);
 
-  double inv_cell_;
   std::size_t mask_;
   std::vector<int> head_;
   std::vector<Node> nodes_;
+  Level levels_[kLevels];
   std::vector<Eigen::Vector3d> lo_, hi_; // per triangle id
-  std::vector<int> big_; // spanning too many cells to hash; always tested
   std::vector<std::uint32_t> stamp_;
   std::uint32_t now_ = 0;
 };

@@ -51,8 +51,12 @@ void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mes
   for (int v = 0; v < n; ++v) {
     if (!cloud.usable[v]) continue;
     switch (mesh.kind(v)) {
-    case detail::VertexKind::Free: r.states[v] = PointState::Free; break;
-    case detail::VertexKind::Fixed: r.states[v] = PointState::Fixed; break;
+    case detail::VertexKind::Free:
+      r.states[v] = PointState::Free;
+      break;
+    case detail::VertexKind::Fixed:
+      r.states[v] = PointState::Fixed;
+      break;
     case detail::VertexKind::Front: {
       // Only a cancelled run leaves edges that were never processed.
       const int e = mesh.findEdge(v, mesh.frontOut(v));
@@ -79,11 +83,10 @@ std::string validateParameters(const Parameters& p) {
     why << "maximum normal deviation must be in (0, pi) radians (got " << p.max_normal_deviation
         << ")";
   else if (!(p.preferred_max_fold > 0 && p.preferred_max_fold < M_PI))
-    why << "preferred maximum fold must be in (0, pi) radians (got " << p.preferred_max_fold
-        << ")";
+    why << "preferred maximum fold must be in (0, pi) radians (got " << p.preferred_max_fold << ")";
   else if (!(p.max_surface_deviation > 0 && p.max_surface_deviation <= M_PI / 2))
-    why << "maximum surface deviation must be in (0, pi/2] radians (got "
-        << p.max_surface_deviation << ")";
+    why << "maximum surface deviation must be in (0, pi/2] radians (got " << p.max_surface_deviation
+        << ")";
   else if (p.retry_passes < 0)
     why << "retry passes must not be negative (got " << p.retry_passes << ")";
   else if (p.max_hole_edges < 0)

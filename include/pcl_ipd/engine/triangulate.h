@@ -23,7 +23,7 @@ struct EngineInput {
 
 /// \brief Hooks into a run.
 struct EngineCallbacks {
-  ProgressCallback progress;        ///< may be empty
+  ProgressCallback progress;          ///< may be empty
   GrowthObserver* observer = nullptr; ///< may be null; costs nothing when null
 };
 

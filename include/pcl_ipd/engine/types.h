@@ -63,13 +63,14 @@ struct Parameters {
 
 /// \brief What a progress callback is told.
 struct Progress {
-  const char* stage = "";   ///< "neighbours", "growth", "holes"
-  std::size_t done = 0;     ///< points used so far (growth) or points processed (neighbours)
-  std::size_t total = 0;    ///< usable points
+  const char* stage = ""; ///< "neighbours", "growth", "holes"
+  std::size_t done = 0;   ///< points used so far (growth) or points processed (neighbours)
+  std::size_t total = 0;  ///< usable points
   std::size_t triangles = 0;
 };
 
 /// \brief Return false to cancel the run; the result then holds a consistent partial mesh.
+/// Always called on the thread that started the run.
 using ProgressCallback = std::function<bool(const Progress&)>;
 
 /// \brief Receives growth events, for viewers and debugging. All indices are engine-local.
@@ -89,7 +90,7 @@ public:
 
 /// \brief Wall time per stage, seconds.
 struct StageTimes {
-  double neighbours = 0; ///< kNN queries (filled by the caller that runs them)
+  double neighbours = 0;  ///< kNN queries (filled by the caller that runs them)
   double preparation = 0; ///< cleaning lists, duplicates, spacing, normalisation
   double growth = 0;
   double holes = 0;
@@ -98,17 +99,17 @@ struct StageTimes {
 
 /// \brief Everything a run produces. Vertex indices refer to the engine's input arrays.
 struct Result {
-  std::vector<std::array<int, 3>> triangles; ///< counter-clockwise about the outward normal
-  std::vector<PointState> states;            ///< one per input point
-  std::vector<int> part_ids;                 ///< component per input point, -1 when unused
+  std::vector<std::array<int, 3>> triangles;    ///< counter-clockwise about the outward normal
+  std::vector<PointState> states;               ///< one per input point
+  std::vector<int> part_ids;                    ///< component per input point, -1 when unused
   std::vector<std::vector<int>> boundary_loops; ///< each loop ordered along the front direction
   int components = 0;
-  std::size_t duplicates = 0;    ///< points dropped as exact or near duplicates
-  std::size_t holes_filled = 0;  ///< loops closed by ear clipping
-  double mean_spacing = 0;       ///< median nearest-neighbour distance, input units
+  std::size_t duplicates = 0;   ///< points dropped as exact or near duplicates
+  std::size_t holes_filled = 0; ///< loops closed by ear clipping
+  double mean_spacing = 0;      ///< median nearest-neighbour distance, input units
   bool cancelled = false;
-  bool ok = false;               ///< false when the input could not be triangulated at all
-  std::string message;           ///< why nothing (or only part) was produced, if so
+  bool ok = false;                   ///< false when the input could not be triangulated at all
+  std::string message;               ///< why nothing (or only part) was produced, if so
   std::vector<std::string> warnings; ///< things the caller should tell the user
   StageTimes times;
 };

@@ -5,8 +5,8 @@
 #include <pcl_ipd/improved_ipd.h>
 
 #include <pcl/common/point_tests.h>
-#include <pcl/conversions.h>
 #include <pcl/console/print.h>
+#include <pcl/conversions.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
@@ -44,8 +44,7 @@ private:
 } // namespace detail
 } // namespace pcl_ipd
 
-template <typename PointInT>
-void pcl::ImprovedIPD<PointInT>::clearOutputs() {
+template <typename PointInT> void pcl::ImprovedIPD<PointInT>::clearOutputs() {
   usable_.clear();
   const std::size_t n = input_ ? input_->size() : 0;
   point_states_.assign(n, static_cast<int>(pcl_ipd::PointState::None));
@@ -96,8 +95,7 @@ void pcl::ImprovedIPD<PointInT>::performReconstruction(std::vector<pcl::Vertices
   deinitCompute();
 }
 
-template <typename PointInT>
-bool pcl::ImprovedIPD<PointInT>::prepare() {
+template <typename PointInT> bool pcl::ImprovedIPD<PointInT>::prepare() {
   const std::string class_name = getClassName();
   const char* name = class_name.c_str();
   if (!initCompute()) {
@@ -154,7 +152,8 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   std::vector<int> local(input_->size(), -1);
   for (int p = 0; p < n; ++p) local[usable_[p]] = p;
   std::vector<Eigen::Vector3d> points(n);
-  for (int p = 0; p < n; ++p) points[p] = (*input_)[usable_[p]].getVector3fMap().template cast<double>();
+  for (int p = 0; p < n; ++p)
+    points[p] = (*input_)[usable_[p]].getVector3fMap().template cast<double>();
 
   std::vector<int> neighbours(static_cast<std::size_t>(n) * stride, -1);
   bool cancelled = false;
@@ -184,9 +183,11 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   const double neighbour_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (cancelled) {
-    PCL_WARN("[pcl::%s::reconstruct] Cancelled while searching neighbours.\n", name);
+    PCL_WARN("[pcl::%s::reconstruct] Cancelled by the progress callback; the mesh is empty.\n",
+             name);
+    for (const auto idx : usable_) point_states_[idx] = static_cast<int>(pcl_ipd::PointState::Free);
     summary_.cancelled = true;
-    summary_.message = "cancelled by the progress callback";
+    summary_.message = "cancelled by the progress callback; the mesh is empty";
     summary_.times.neighbours = neighbour_time;
     return;
   }

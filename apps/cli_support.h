@@ -1,0 +1,77 @@
+#pragma once
+/// \file cli_support.h
+/// \brief Loading, conversion and mesh writing shared by pcl_ipd_reconstruct and pcl_ipd_bench.
+///
+/// The writers are our own rather than pcl::io's: PCL 1.13's savePLYFile(PolygonMesh) silently
+/// drops every field it does not know (intensity, confidence, ...), and its saveVTKFile /
+/// saveOBJFile report success even when the file cannot be opened.
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/Vertices.h>
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace pcl_ipd_cli {
+
+enum class FileFormat { Unknown, PCD, PLY, OBJ, VTK };
+
+/// \brief Format from the (case-insensitive) file extension.
+FileFormat formatFromPath(const std::string& path);
+const char* formatName(FileFormat format);
+
+/// \brief What loadCloud() found besides the points.
+struct LoadInfo {
+  FileFormat format = FileFormat::Unknown;
+  std::size_t faces = 0; ///< faces of a PLY mesh, which are read and discarded
+};
+
+/// \brief Reads a PCD or PLY file (a PLY mesh is read for its vertices) with all its fields.
+/// \return an empty string on success, else a message saying what went wrong.
+std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud,
+                      LoadInfo* info = nullptr);
+
+/// \brief Indices into cloud.fields of the coordinates and normals, -1 when absent.
+struct FieldLayout {
+  int x = -1, y = -1, z = -1;
+  int nx = -1, ny = -1, nz = -1; ///< normal_x/y/z, or PLY's nx/ny/nz
+  bool hasXYZ() const { return x >= 0 && y >= 0 && z >= 0; }
+  bool hasNormals() const { return nx >= 0 && ny >= 0 && nz >= 0; }
+};
+FieldLayout findFields(const pcl::PCLPointCloud2& cloud);
+
+/// \brief Space-separated field names, for error messages.
+std::string fieldNames(const pcl::PCLPointCloud2& cloud);
+
+/// \brief Copies positions (and normals) out of any numeric field type; keeps width and height
+/// so that indices into the result are indices into cloud. Requires layout.hasXYZ().
+void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+                  pcl::PointCloud<pcl::PointXYZ>& out);
+/// \brief As above; requires layout.hasNormals() as well.
+void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+                  pcl::PointCloud<pcl::PointNormal>& out);
+
+template <typename PointT> std::size_t countFinite(const pcl::PointCloud<PointT>& cloud) {
+  std::size_t n = 0;
+  for (const auto& p : cloud.points)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) ++n;
+  return n;
+}
+
+struct WriteOptions {
+  bool binary = true; ///< PLY only: OBJ is always text, VTK always binary (NaN-safe)
+};
+
+/// \brief Writes cloud (every point, every field the format can hold) with polygons whose
+/// indices refer to it.
+/// \param[out] dropped names of fields the format could not store (OBJ keeps no scalars).
+/// \return an empty string on success, else a message saying what went wrong.
+std::string saveMesh(const std::string& path, FileFormat format, const pcl::PCLPointCloud2& cloud,
+                     const std::vector<pcl::Vertices>& polygons, const WriteOptions& options,
+                     std::vector<std::string>* dropped = nullptr);
+
+} // namespace pcl_ipd_cli

@@ -1,0 +1,675 @@
+/// \file pcl_ipd_reconstruct.cpp
+/// \brief Command-line triangulation of a PCD or PLY point cloud with pcl::ImprovedIPD.
+
+#include "cli_support.h"
+
+#include <pcl_ipd/engine/triangulate.h>
+#include <pcl_ipd/improved_ipd.h>
+
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace {
+
+using pcl::console::print_error;
+using pcl::console::print_info;
+using pcl::console::print_value;
+using pcl::console::print_warn;
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitInterrupted = 130; // 128 + SIGINT, what shells report for Ctrl-C
+
+constexpr double kDegree = M_PI / 180.0;
+
+// Set from the signal handler, so it must be lock-free to be async-signal-safe.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "SIGINT flag must be lock-free");
+
+void onInterrupt(int) {
+  g_interrupted.store(true);
+}
+
+/// First Ctrl-C asks the run to stop (the partial mesh is written); SA_RESETHAND makes a second
+/// one kill the program the usual way, should writing take too long.
+void installInterruptHandler() {
+  struct sigaction action {};
+  action.sa_handler = onInterrupt;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+}
+
+const char* energyName(pcl_ipd::EnergyMode mode) {
+  return mode == pcl_ipd::EnergyMode::HalfAngle ? "half" : "literal";
+}
+
+struct Options {
+  std::string input;
+  std::string output;
+  pcl_ipd::Parameters params;
+  bool ascii = false;
+  bool json = false;
+  bool quiet = false;
+  bool force_progress = false;
+};
+
+void printUsage(std::FILE* out, const char* program) {
+  const pcl_ipd::Parameters d;
+  std::fprintf(out,
+               "Usage: %s input.{pcd,ply} output.{ply,obj,vtk} [options]\n"
+               "\n"
+               "Triangulates an unorganized point cloud by improved IPD region growing. The mesh\n"
+               "keeps every point and field of the input cloud; its faces index those points.\n"
+               "A PLY mesh is read for its vertices only.\n"
+               "\n"
+               "Options:\n"
+               "  -k <int>              nearest neighbours per point, >= 3 (default: %d)\n"
+               "  -theta <deg>          opening angle of influence faces F2/F3, in [0, 90)"
+               " (default: %g)\n"
+               "  -energy literal|half  candidate ranking: eq. (8) or its half-angle variant"
+               " (default: %s)\n"
+               "  -min_angle <deg>      smallest triangle angle ever made, in [0, 60)"
+               " (default: %g)\n"
+               "  -normal_dev <deg>     largest angle between adjacent triangle normals,"
+               " in (0, 180) (default: %g)\n"
+               "  -surface_dev <deg>    largest angle between a triangle and the plane fitted"
+               " to its\n"
+               "                        vertices' neighbours, in (0, 90], 90: off (default: %g)\n"
+               "  -retry <int>          retry passes over boundary edges, >= 0 (default: %d)\n"
+               "  -max_hole <edges>     close boundary loops of at most this many edges,"
+               " 0: none (default: %d)\n"
+               "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
+               "  -no_normals           ignore input normals when orienting seed triangles"
+               " (default: use them)\n"
+               "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
+               " VTK binary)\n"
+               "  -json                 print the report as one JSON object on stdout\n"
+               "  -progress             show the progress bar even if stderr is not a terminal\n"
+               "  -q                    quiet: no progress bar\n"
+               "  -h, --help            print this help and exit\n"
+               "\n"
+               "Exit status: 0 done, 1 input/output error, 2 bad arguments,\n"
+               "130 interrupted by Ctrl-C (the partial mesh is still written).\n",
+               program, d.k_nearest, d.theta / kDegree, energyName(d.energy),
+               d.min_triangle_angle / kDegree, d.max_normal_deviation / kDegree,
+               d.max_surface_deviation / kDegree, d.retry_passes, d.max_hole_edges, d.up.x(),
+               d.up.y(), d.up.z());
+}
+
+// --- argument parsing -------------------------------------------------------------------------
+
+/// Thrown for anything wrong on the command line; main() turns it into exit status 2.
+struct UsageError {
+  std::string message;
+};
+
+int parseInt(const std::string& option, const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const long value = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || value < std::numeric_limits<int>::min() ||
+      value > std::numeric_limits<int>::max())
+    throw UsageError{option + " expects an integer, got '" + text + "'"};
+  return static_cast<int>(value);
+}
+
+double parseDouble(const std::string& option, const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value))
+    throw UsageError{option + " expects a number, got '" + text + "'"};
+  return value;
+}
+
+Eigen::Vector3d parseVector(const std::string& option, const std::string& text) {
+  Eigen::Vector3d v;
+  std::size_t start = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = text.find(',', start);
+    if ((i < 2) != (comma != std::string::npos))
+      throw UsageError{option + " expects x,y,z, got '" + text + "'"};
+    v[i] =
+        parseDouble(option, text.substr(start, comma == std::string::npos ? comma : comma - start));
+    start = comma + 1;
+  }
+  return v;
+}
+
+Options parseArguments(int argc, char** argv) {
+  Options o;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
+      return argv[++i];
+    };
+    if (arg == "-k") {
+      o.params.k_nearest = parseInt(arg, value());
+      if (o.params.k_nearest < 3) throw UsageError{"-k must be at least 3"};
+    } else if (arg == "-theta") {
+      const double deg = parseDouble(arg, value());
+      if (!(deg >= 0.0 && deg < 90.0)) throw UsageError{"-theta must be in [0, 90) degrees"};
+      o.params.theta = deg * kDegree;
+    } else if (arg == "-energy") {
+      const std::string mode = value();
+      if (mode == "literal")
+        o.params.energy = pcl_ipd::EnergyMode::Literal;
+      else if (mode == "half")
+        o.params.energy = pcl_ipd::EnergyMode::HalfAngle;
+      else
+        throw UsageError{"-energy expects 'literal' or 'half', got '" + mode + "'"};
+    } else if (arg == "-min_angle") {
+      const double deg = parseDouble(arg, value());
+      if (!(deg >= 0.0 && deg < 60.0)) throw UsageError{"-min_angle must be in [0, 60) degrees"};
+      o.params.min_triangle_angle = deg * kDegree;
+    } else if (arg == "-normal_dev") {
+      const double deg = parseDouble(arg, value());
+      if (!(deg > 0.0 && deg < 180.0)) throw UsageError{"-normal_dev must be in (0, 180) degrees"};
+      o.params.max_normal_deviation = deg * kDegree;
+    } else if (arg == "-surface_dev") {
+      const double deg = parseDouble(arg, value());
+      if (!(deg > 0.0 && deg <= 90.0)) throw UsageError{"-surface_dev must be in (0, 90] degrees"};
+      o.params.max_surface_deviation = deg * kDegree;
+    } else if (arg == "-retry") {
+      o.params.retry_passes = parseInt(arg, value());
+      if (o.params.retry_passes < 0) throw UsageError{"-retry must not be negative"};
+    } else if (arg == "-max_hole") {
+      o.params.max_hole_edges = parseInt(arg, value());
+      if (o.params.max_hole_edges < 0) throw UsageError{"-max_hole must not be negative"};
+    } else if (arg == "-up") {
+      o.params.up = parseVector(arg, value());
+      if (o.params.up.norm() == 0.0) throw UsageError{"-up must not be the zero vector"};
+    } else if (arg == "-no_normals") {
+      o.params.use_input_normals = false;
+    } else if (arg == "-ascii") {
+      o.ascii = true;
+    } else if (arg == "-json") {
+      o.json = true;
+    } else if (arg == "-progress") {
+      o.force_progress = true;
+    } else if (arg == "-q") {
+      o.quiet = true;
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw UsageError{"unknown option '" + arg + "' (see -h)"};
+    } else {
+      files.push_back(arg);
+    }
+  }
+  if (files.size() != 2)
+    throw UsageError{"expected an input and an output file, got " + std::to_string(files.size()) +
+                     " file argument(s) (see -h)"};
+  o.input = files[0];
+  o.output = files[1];
+
+  using pcl_ipd_cli::FileFormat;
+  const FileFormat in = pcl_ipd_cli::formatFromPath(o.input);
+  if (in != FileFormat::PCD && in != FileFormat::PLY)
+    throw UsageError{"input '" + o.input + "' must end in .pcd or .ply"};
+  if (pcl_ipd_cli::formatFromPath(o.output) == FileFormat::Unknown ||
+      pcl_ipd_cli::formatFromPath(o.output) == FileFormat::PCD)
+    throw UsageError{"output '" + o.output + "' must end in .ply, .obj or .vtk"};
+
+  // Whatever else the library insists on, with its own wording.
+  const std::string problem = pcl_ipd::validateParameters(o.params);
+  if (!problem.empty()) throw UsageError{problem};
+  return o;
+}
+
+// --- progress ---------------------------------------------------------------------------------
+
+/// Draws a one-line progress bar on stderr and turns Ctrl-C into cancellation.
+class ProgressBar {
+public:
+  explicit ProgressBar(bool draw) : draw_(draw), start_(Clock::now()) {}
+
+  bool update(const pcl_ipd::Progress& p) {
+    if (g_interrupted.load()) return false;
+    if (!draw_) return true;
+    // The library may report from worker threads; only one of them needs to draw.
+    std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) return true;
+    last_ = p;
+    stage_ = p.stage ? p.stage : "";
+    const auto now = Clock::now();
+    if (stage_ != drawn_stage_ || now - last_draw_ >= std::chrono::milliseconds(100)) {
+      render(now);
+      last_draw_ = now;
+    }
+    return !g_interrupted.load();
+  }
+
+  /// Ends the line so that whatever follows starts in column 0.
+  void finish() {
+    if (!draw_ || width_ == 0) return;
+    render(Clock::now());
+    std::fputc('\n', stderr);
+    std::fflush(stderr);
+  }
+
+private:
+  using Clock = std::chrono::steady_clock;
+
+  void render(Clock::time_point now) {
+    constexpr int kBar = 20;
+    const double fraction =
+        last_.total ? std::min(1.0, static_cast<double>(last_.done) / last_.total) : 0.0;
+    const int filled = static_cast<int>(fraction * kBar);
+    char bar[kBar + 1];
+    for (int i = 0; i < kBar; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kBar] = '\0';
+    const double seconds = std::chrono::duration<double>(now - start_).count();
+    char line[160];
+    int n = std::snprintf(line, sizeof line, "\r%-11s [%s] %3d%%  %zu/%zu pts  %zu tri  %.1f s",
+                          stage_.c_str(), bar, static_cast<int>(fraction * 100.0), last_.done,
+                          last_.total, last_.triangles, seconds);
+    n = std::max(0, std::min(n, static_cast<int>(sizeof line) - 1));
+    // Blank out the rest of a longer previous line without relying on ANSI escapes.
+    std::fprintf(stderr, "%s%*s", line, std::max(0, width_ - n), "");
+    std::fflush(stderr);
+    width_ = std::max(width_, n);
+    drawn_stage_ = stage_;
+  }
+
+  bool draw_;
+  Clock::time_point start_;
+  Clock::time_point last_draw_{};
+  std::mutex mutex_;
+  pcl_ipd::Progress last_;
+  std::string stage_;
+  std::string drawn_stage_;
+  int width_ = 0;
+};
+
+// --- reconstruction ---------------------------------------------------------------------------
+
+struct Outcome {
+  std::vector<pcl::Vertices> polygons;
+  pcl_ipd::Result summary;
+  std::size_t usable = 0;
+  std::size_t used = 0;
+  std::size_t loops = 0;
+  int components = 0;
+  bool cancelled = false;
+};
+
+template <typename PointT>
+Outcome reconstruct(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
+                    const pcl_ipd::Parameters& params, ProgressBar& bar) {
+  pcl::ImprovedIPD<PointT> ipd;
+  ipd.setParameters(params);
+  ipd.setInputCloud(cloud);
+  // Explicitly a k-d tree: for organized input PCL would pick OrganizedNeighbor, whose kNN
+  // is only approximate.
+  ipd.setSearchMethod(typename pcl::search::KdTree<PointT>::Ptr(new pcl::search::KdTree<PointT>));
+  ipd.setProgressCallback([&bar](const pcl_ipd::Progress& p) { return bar.update(p); });
+
+  Outcome out;
+  ipd.reconstruct(out.polygons);
+  bar.finish();
+
+  out.summary = ipd.getRunSummary();
+  out.summary.triangles.clear(); // not kept by the class anyway; the polygons are ours
+  out.cancelled = ipd.wasCancelled();
+  out.components = ipd.getNumberOfComponents();
+  out.loops = ipd.getBoundaryLoops().size();
+  for (const int state : ipd.getPointStates()) {
+    const auto s = static_cast<pcl_ipd::PointState>(state);
+    if (s != pcl_ipd::PointState::None) ++out.usable;
+    // Front only occurs in cancelled runs; those points carry triangles too.
+    if (s == pcl_ipd::PointState::Boundary || s == pcl_ipd::PointState::Fixed ||
+        s == pcl_ipd::PointState::Front)
+      ++out.used;
+  }
+  return out;
+}
+
+// --- report -----------------------------------------------------------------------------------
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+    case '"':
+      out += "\\\"";
+      break;
+    case '\\':
+      out += "\\\\";
+      break;
+    case '\n':
+      out += "\\n";
+      break;
+    case '\r':
+      out += "\\r";
+      break;
+    case '\t':
+      out += "\\t";
+      break;
+    default:
+      if (c < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04x", c);
+        out += buf;
+      } else {
+        out += ch;
+      }
+    }
+  }
+  return out + "\"";
+}
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null"; // JSON has no NaN or infinity
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+struct Report {
+  std::string input;
+  std::string input_format;
+  std::size_t input_faces = 0;
+  std::string output;
+  std::string output_format;
+  std::string point_type;
+  std::string normals; ///< "none", "used" or "ignored"
+  std::size_t points_total = 0;
+  std::size_t points_finite = 0;
+  std::vector<std::string> dropped_fields;
+  double load_seconds = 0;
+  double write_seconds = 0;
+  double total_seconds = 0;
+  bool interrupted = false;
+};
+
+void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) {
+  const auto& t = o.summary.times;
+  const double used_pct = o.usable ? 100.0 * o.used / o.usable : 0.0;
+  std::string s;
+  auto add = [&s](const char* name, const std::string& value) {
+    s += s.empty() ? "{\"" : ",\"";
+    s += name;
+    s += "\":";
+    s += value;
+  };
+  auto count = [](std::size_t n) { return std::to_string(n); };
+
+  std::string params = "{\"k\":" + std::to_string(p.k_nearest);
+  params += ",\"theta_deg\":" + jsonNumber(p.theta / kDegree);
+  params += ",\"energy\":" + jsonString(energyName(p.energy));
+  params += ",\"min_angle_deg\":" + jsonNumber(p.min_triangle_angle / kDegree);
+  params += ",\"max_normal_dev_deg\":" + jsonNumber(p.max_normal_deviation / kDegree);
+  params += ",\"max_surface_dev_deg\":" + jsonNumber(p.max_surface_deviation / kDegree);
+  params += ",\"retry\":" + std::to_string(p.retry_passes);
+  params += ",\"max_hole\":" + std::to_string(p.max_hole_edges);
+  params += ",\"up\":[" + jsonNumber(p.up.x()) + "," + jsonNumber(p.up.y()) + "," +
+            jsonNumber(p.up.z()) + "]";
+  params += std::string(",\"use_input_normals\":") + (p.use_input_normals ? "true" : "false");
+  params += "}";
+
+  std::string times = "{\"load\":" + jsonNumber(r.load_seconds);
+  times += ",\"neighbours\":" + jsonNumber(t.neighbours);
+  times += ",\"preparation\":" + jsonNumber(t.preparation);
+  times += ",\"growth\":" + jsonNumber(t.growth);
+  times += ",\"holes\":" + jsonNumber(t.holes);
+  times += ",\"output\":" + jsonNumber(t.output);
+  times += ",\"write\":" + jsonNumber(r.write_seconds);
+  times += ",\"total\":" + jsonNumber(r.total_seconds);
+  times += "}";
+
+  std::string dropped = "[";
+  for (std::size_t i = 0; i < r.dropped_fields.size(); ++i)
+    dropped += (i ? "," : "") + jsonString(r.dropped_fields[i]);
+  dropped += "]";
+
+  add("input", jsonString(r.input));
+  add("input_format", jsonString(r.input_format));
+  add("input_faces", count(r.input_faces));
+  add("output", jsonString(r.output));
+  add("output_format", jsonString(r.output_format));
+  add("point_type", jsonString(r.point_type));
+  add("normals", jsonString(r.normals));
+  add("parameters", params);
+  add("points_total", count(r.points_total));
+  add("points_finite", count(r.points_finite));
+  add("points_usable", count(o.usable));
+  add("triangles", count(o.polygons.size()));
+  add("points_used", count(o.used));
+  add("points_used_percent", jsonNumber(used_pct));
+  add("components", std::to_string(o.components));
+  add("boundary_loops", count(o.loops));
+  add("duplicates", count(o.summary.duplicates));
+  add("holes_filled", count(o.summary.holes_filled));
+  add("mean_spacing", jsonNumber(o.summary.mean_spacing));
+  add("times", times);
+  add("dropped_fields", dropped);
+  add("message", jsonString(o.summary.message));
+  add("cancelled", (o.cancelled || r.interrupted) ? "true" : "false");
+  s += "}\n";
+  std::fputs(s.c_str(), stdout);
+}
+
+void printText(const Report& r, const Outcome& o) {
+  const auto& t = o.summary.times;
+  std::printf("Input:           %s (%s", r.input.c_str(), r.input_format.c_str());
+  if (r.input_faces) std::printf(" mesh, %zu faces ignored", r.input_faces);
+  std::printf(")\n");
+  std::printf("Output:          %s (%s)\n", r.output.c_str(), r.output_format.c_str());
+  if (!r.dropped_fields.empty()) {
+    std::printf("Not stored:      ");
+    for (const auto& f : r.dropped_fields) std::printf("%s ", f.c_str());
+    std::printf("(the format has no place for them)\n");
+  }
+  std::printf("Points:          %zu total, %zu finite, %zu usable\n", r.points_total,
+              r.points_finite, o.usable);
+  std::printf("Normals:         %s (%s)\n", r.normals.c_str(), r.point_type.c_str());
+  std::printf("Triangles:       %zu\n", o.polygons.size());
+  std::printf("Points used:     %zu (%.2f %% of usable)\n", o.used,
+              o.usable ? 100.0 * o.used / o.usable : 0.0);
+  std::printf("Components:      %d\n", o.components);
+  std::printf("Boundary loops:  %zu\n", o.loops);
+  std::printf("Duplicates:      %zu dropped\n", o.summary.duplicates);
+  std::printf("Holes filled:    %zu\n", o.summary.holes_filled);
+  std::printf("Mean spacing:    %g\n", o.summary.mean_spacing);
+  std::printf("Time [s]:        load %.3f | neighbours %.3f | preparation %.3f | growth %.3f\n"
+              "                 holes %.3f | output %.3f | write %.3f | total %.3f\n",
+              r.load_seconds, t.neighbours, t.preparation, t.growth, t.holes, t.output,
+              r.write_seconds, r.total_seconds);
+  if (!o.summary.message.empty()) std::printf("Message:         %s\n", o.summary.message.c_str());
+  if (o.cancelled || r.interrupted) std::printf("cancelled\n");
+}
+
+/// Fails early, before minutes of work, if the output cannot be created; leaves no file behind.
+std::string checkWritable(const std::string& path) {
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(path, ec);
+  {
+    std::ofstream probe(path, std::ios::app | std::ios::binary);
+    if (!probe) return std::strerror(errno);
+  }
+  if (!existed) std::filesystem::remove(path, ec);
+  return {};
+}
+
+int run(const Options& o) {
+  pcl::console::TicToc total;
+  total.tic();
+  // PCL_INFO goes to stdout and would corrupt the JSON document.
+  if (o.json) pcl::console::setVerbosityLevel(pcl::console::L_WARN);
+  const bool text = !o.json;
+
+  if (const std::string problem = checkWritable(o.output); !problem.empty()) {
+    print_error("Cannot write '%s': %s\n", o.output.c_str(), problem.c_str());
+    return kExitFailure;
+  }
+
+  Report r;
+  r.input = o.input;
+  r.output = o.output;
+  const auto out_format = pcl_ipd_cli::formatFromPath(o.output);
+  const bool binary = !o.ascii;
+  const char* encoding = out_format == pcl_ipd_cli::FileFormat::OBJ   ? "text "
+                         : out_format == pcl_ipd_cli::FileFormat::VTK ? "binary "
+                         : binary                                     ? "binary "
+                                                                      : "ASCII ";
+  r.output_format = encoding + std::string(pcl_ipd_cli::formatName(out_format));
+
+  // --- load
+  pcl::console::TicToc timer;
+  timer.tic();
+  if (text) print_info("Reading %s ... ", o.input.c_str());
+  pcl::PCLPointCloud2 cloud;
+  pcl_ipd_cli::LoadInfo info;
+  if (const std::string problem = pcl_ipd_cli::loadCloud(o.input, cloud, &info); !problem.empty()) {
+    if (text) print_info("\n");
+    print_error("%s\n", problem.c_str());
+    return kExitFailure;
+  }
+  r.input_format = pcl_ipd_cli::formatName(info.format);
+  r.input_faces = info.faces;
+  r.points_total = static_cast<std::size_t>(cloud.width) * cloud.height;
+  if (r.points_total == 0) {
+    if (text) print_info("\n");
+    print_error("'%s' contains no points\n", o.input.c_str());
+    return kExitFailure;
+  }
+  const pcl_ipd_cli::FieldLayout layout = pcl_ipd_cli::findFields(cloud);
+  if (!layout.hasXYZ()) {
+    if (text) print_info("\n");
+    print_error("'%s' has no x, y and z fields (it has: %s)\n", o.input.c_str(),
+                pcl_ipd_cli::fieldNames(cloud).c_str());
+    return kExitFailure;
+  }
+
+  // With normals the library can orient seeds by them; PointNormal carries them there.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz;
+  pcl::PointCloud<pcl::PointNormal>::Ptr with_normals;
+  if (layout.hasNormals()) {
+    with_normals.reset(new pcl::PointCloud<pcl::PointNormal>);
+    pcl_ipd_cli::toPointCloud(cloud, layout, *with_normals);
+    r.points_finite = pcl_ipd_cli::countFinite(*with_normals);
+    r.point_type = "PointNormal";
+    r.normals = o.params.use_input_normals ? "used" : "ignored";
+  } else {
+    xyz.reset(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl_ipd_cli::toPointCloud(cloud, layout, *xyz);
+    r.points_finite = pcl_ipd_cli::countFinite(*xyz);
+    r.point_type = "PointXYZ";
+    r.normals = "none";
+  }
+  r.load_seconds = timer.toc() / 1000.0;
+  if (text) {
+    print_info("[done, ");
+    print_value("%g", r.load_seconds * 1000.0);
+    print_info(" ms : ");
+    print_value("%zu", r.points_total);
+    print_info(" points, fields: %s]\n", pcl_ipd_cli::fieldNames(cloud).c_str());
+  }
+  if (r.points_finite == 0) {
+    print_error("'%s' has no point with finite coordinates\n", o.input.c_str());
+    return kExitFailure;
+  }
+
+  // --- reconstruct
+  const bool draw = !o.quiet && (o.force_progress || isatty(STDERR_FILENO));
+  ProgressBar bar(draw);
+  installInterruptHandler();
+  if (text) print_info("Triangulating with ImprovedIPD<%s> ...\n", r.point_type.c_str());
+  Outcome outcome = with_normals ? reconstruct<pcl::PointNormal>(with_normals, o.params, bar)
+                                 : reconstruct<pcl::PointXYZ>(xyz, o.params, bar);
+  xyz.reset();
+  with_normals.reset();
+  r.interrupted = g_interrupted.load();
+  const bool cancelled = outcome.cancelled || r.interrupted;
+  if (!outcome.summary.ok && !cancelled) {
+    print_error("Reconstruction failed: %s\n", outcome.summary.message.empty()
+                                                   ? "no reason given"
+                                                   : outcome.summary.message.c_str());
+    return kExitFailure;
+  }
+  if (cancelled)
+    print_warn("Interrupted: writing the partial mesh (%zu triangles)\n", outcome.polygons.size());
+
+  // --- write
+  timer.tic();
+  if (text) print_info("Writing %s ... ", o.output.c_str());
+  pcl_ipd_cli::WriteOptions wo;
+  wo.binary = binary;
+  if (const std::string problem = pcl_ipd_cli::saveMesh(o.output, out_format, cloud,
+                                                        outcome.polygons, wo, &r.dropped_fields);
+      !problem.empty()) {
+    if (text) print_info("\n");
+    print_error("%s\n", problem.c_str());
+    return kExitFailure;
+  }
+  r.write_seconds = timer.toc() / 1000.0;
+  if (text) {
+    print_info("[done, ");
+    print_value("%g", r.write_seconds * 1000.0);
+    print_info(" ms]\n");
+  }
+  r.total_seconds = total.toc() / 1000.0;
+
+  if (o.json)
+    printJson(r, outcome, o.params);
+  else
+    printText(r, outcome);
+  std::fflush(stdout);
+  return cancelled ? kExitInterrupted : kExitOk;
+}
+
+const char* programName(const char* argv0) {
+  const char* slash = std::strrchr(argv0, '/');
+  return slash ? slash + 1 : argv0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "-h") == 0 || std::strcmp(argv[i], "--help") == 0) {
+      printUsage(stdout, programName(argv[0]));
+      return kExitOk;
+    }
+  }
+  if (argc < 2) {
+    printUsage(stderr, programName(argv[0]));
+    return kExitUsage;
+  }
+  Options options;
+  try {
+    options = parseArguments(argc, argv);
+  } catch (const UsageError& e) {
+    print_error("%s\n", e.message.c_str());
+    return kExitUsage;
+  }
+  try {
+    return run(options);
+  } catch (const std::exception& e) {
+    // PCL's readers and bad_alloc on huge clouds end up here rather than in std::terminate.
+    print_error("Error: %s\n", e.what());
+    return kExitFailure;
+  }
+}

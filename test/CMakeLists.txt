@@ -1,0 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# The checker and samplers are independent of the library: tests must not share its bugs.
+add_library(pcl_ipd_test_support STATIC
+  support/mesh_checker.cpp
+  support/shapes.cpp
+  support/mesh_io.cpp)
+target_include_directories(pcl_ipd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(pcl_ipd_test_support SYSTEM PUBLIC ${EIGEN_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
+target_compile_options(pcl_ipd_test_support PRIVATE ${PCL_IPD_WARNINGS})
+
+set(PCL_IPD_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(PCL_IPD_DEMO_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
+
+function(pcl_ipd_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pcl_ipd pcl_ipd_test_support GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${PCL_IPD_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    PCL_IPD_TEST_DATA_DIR="${PCL_IPD_TEST_DATA_DIR}"
+    PCL_IPD_DEMO_DATA_DIR="${PCL_IPD_DEMO_DATA_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+pcl_ipd_add_test(test_support test_support.cpp)
+pcl_ipd_add_test(test_geometry test_geometry.cpp)
+pcl_ipd_add_test(test_api test_api.cpp test_header_only.cpp)
+# Header-only use compiles FLANN's templates, which need its libraries (lz4) at link time.
+target_link_libraries(test_api PRIVATE FLANN::FLANN)
+pcl_ipd_add_test(test_bad_input test_bad_input.cpp)
+pcl_ipd_add_test(test_shapes test_shapes.cpp)
+pcl_ipd_add_test(test_datasets test_datasets.cpp)
+# The datasets test reads PLY/PCD through PCL's io module.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
+target_link_libraries(test_datasets PRIVATE pcl_io)

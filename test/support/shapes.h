@@ -1,0 +1,72 @@
+// Seeded, deterministic point samplers of analytic shapes for the pcl_ipd tests.
+//
+// The samples are blue-noise-like (greedy Poisson-disk thinning of a dense candidate set), because
+// the reconstruction is expected to produce a watertight mesh from clean input. Randomness comes
+// from std::mt19937_64 with hand-written uniform/normal transforms: the std distributions are not
+// specified bit-for-bit, so they would make the samples differ between standard libraries.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pcl_ipd_test {
+
+// Re-declared identically in every support header so that each header can be included alone.
+using Points = std::vector<Eigen::Vector3d>;
+using Triangles = std::vector<std::array<int, 3>>;
+
+struct Sample {
+  Points points;
+  // Unit outward normal of the surface near a point; defined everywhere near the surface, so it can
+  // be evaluated at triangle centroids of a reconstruction (see outwardFraction()).
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> outward;
+  int genus = 0; // total over all components
+  int components = 1;
+  bool closed = true;
+  std::string name;
+};
+
+// n is the approximate point count: the result is within +-15% of it, typically within 2%.
+// Cost is roughly linear, about 1 s per 100k points.
+Sample sphere(std::size_t n, std::uint64_t seed, double radius = 1.0,
+              const Eigen::Vector3d& centre = Eigen::Vector3d::Zero());
+Sample torus(std::size_t n, std::uint64_t seed, double R = 1.0, double r = 0.4);
+// A row of two / three smoothly blended tori. Tube and hole diameters are both >= 8 mean spacings
+// at n = 3000 (they scale with sqrt(n)).
+Sample genus2(std::size_t n, std::uint64_t seed);
+Sample genus3(std::size_t n, std::uint64_t seed);
+// Axis-aligned cube centred at the origin; all 8 corners and evenly spaced points on the 12 edges
+// are included so that the sharp features are present in the data.
+Sample cube(std::size_t n, std::uint64_t seed, double side = 1.0);
+// [-1,1]^2 at z = 0 minus the disk of radius 0.35; both boundaries carry evenly spaced points.
+// Open surface (closed = false), genus 0, two boundary loops.
+Sample planeWithHole(std::size_t n, std::uint64_t seed);
+// Two unit spheres on the x axis whose surfaces are 6 mean spacings apart.
+Sample twoSpheres(std::size_t n, std::uint64_t seed);
+// A flat square of half-width 1 in the xy plane offset by h (two sheets joined by half-cylinder
+// rims), with h chosen so that the sheets are 4 mean spacings apart. h is capped at 0.25, which
+// only matters below n ~ 50.
+Sample thinSlab(std::size_t n, std::uint64_t seed);
+// Unit sphere whose point density varies smoothly by a factor 4 between the poles (z = +1 sparse).
+Sample nonUniformSphere(std::size_t n, std::uint64_t seed);
+
+using Sampler = std::function<Sample(std::size_t, std::uint64_t)>;
+// Every sampler above with its default shape parameters, by name, in a fixed order.
+const std::vector<std::pair<std::string, Sampler>>& allSamplers();
+
+// Gaussian displacement along outward(p), sigma = sigma_in_spacings * meanSpacing(points).
+void addNoise(Sample& sample, double sigma_in_spacings, std::uint64_t seed);
+
+// Mean distance from each point to its nearest other point (0 for fewer than 2 points).
+double meanSpacing(const Points& pts);
+// Smallest nearest-neighbour distance (0 for fewer than 2 points).
+double minSpacing(const Points& pts);
+
+} // namespace pcl_ipd_test

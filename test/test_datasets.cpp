@@ -1,0 +1,123 @@
+// Real data: meshes whose vertices serve as the cloud (their faces as ground truth), the
+// Stanford bunny scan, and PCL's own test clouds. Figures are printed for the issue notes.
+#include "run_ipd.h"
+
+#include <support/mesh_checker.h>
+#include <support/mesh_io.h>
+
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cstdio>
+#include <string>
+
+namespace pcl_ipd_test {
+namespace {
+
+const std::string kData = PCL_IPD_TEST_DATA_DIR;
+const std::string kDemo = PCL_IPD_DEMO_DATA_DIR;
+
+void print(const std::string& label, std::size_t points, const MeshReport& m) {
+  std::printf("[figures] %-20s points %6zu tris %6zu used %6zu comps %4zu loops %4zu chi %5ld "
+              "clean %d below10 %.2f%%\n",
+              label.c_str(), points, m.triangles, m.vertices_used, m.components, m.boundary_loops,
+              m.euler_characteristic, m.isCleanManifold() ? 1 : 0, 100 * m.share_below_10deg);
+}
+
+MeshReport run(const std::string& label, const Points& pts, IpdRun* out = nullptr) {
+  auto cloud = toCloud(pts);
+  pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+  const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
+  const MeshReport m = checkMesh(toPoints(*cloud), r.triangles);
+  print(label, pts.size(), m);
+  if (out) *out = r;
+  return m;
+}
+
+struct GroundTruth {
+  std::string file;
+  int genus;
+  std::size_t loops;
+};
+
+class ClosedMeshes : public ::testing::TestWithParam<GroundTruth> {};
+
+TEST_P(ClosedMeshes, VerticesGiveTheSurfaceBack) {
+  Points pts;
+  Triangles truth;
+  ASSERT_TRUE(readOFF(kData + "/" + GetParam().file, pts, truth));
+  const MeshReport gt = checkMesh(pts, truth, false);
+  ASSERT_EQ(gt.boundary_loops, GetParam().loops);
+  const MeshReport m = run(GetParam().file, pts);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_EQ(m.components, 1u) << m.summary();
+  // Decimated meshes are far from uniform samples (long thin triangles in flat parts): the
+  // stated tolerance is one hole per hundred vertices.
+  EXPECT_LE(m.boundary_loops, GetParam().loops + pts.size() / 100) << m.summary();
+  EXPECT_GT(m.vertices_used, pts.size() * 99 / 100) << m.summary();
+}
+
+INSTANTIATE_TEST_SUITE_P(Libigl, ClosedMeshes,
+                         ::testing::Values(GroundTruth{"bunny.off", 0, 0},
+                                           GroundTruth{"3holes.off", 3, 0},
+                                           GroundTruth{"fertility.off", 4, 0},
+                                           GroundTruth{"fandisk.off", 0, 0},
+                                           GroundTruth{"camelhead.off", 0, 1}),
+                         [](const auto& info) {
+                           std::string s = info.param.file;
+                           return s.substr(0, s.find('.'));
+                         });
+
+TEST(Datasets, FullStanfordBunny) {
+  Points pts;
+  Triangles truth;
+  ASSERT_TRUE(readPLY(kDemo + "/bun_zipper.ply", pts, truth));
+  ASSERT_EQ(pts.size(), 35947u);
+  const MeshReport m = run("bun_zipper.ply", pts);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_EQ(m.components, 1u) << m.summary();
+  EXPECT_LE(m.boundary_loops, 30u) << m.summary();
+  EXPECT_GT(m.vertices_used, pts.size() * 995 / 1000) << m.summary();
+}
+
+TEST(Datasets, DecimatedBunnies) {
+  for (const char* f : {"bun_zipper_res3.ply", "bun_zipper_res4.ply"}) {
+    Points pts;
+    Triangles truth;
+    ASSERT_TRUE(readPLY(kData + "/" + f, pts, truth));
+    const MeshReport m = run(f, pts);
+    EXPECT_TRUE(m.isCleanManifold()) << f << ": " << m.summary();
+    EXPECT_GT(m.vertices_used, pts.size() * 95 / 100) << f << ": " << m.summary();
+  }
+}
+
+TEST(Datasets, PclTestCloudsWithAndWithoutNormals) {
+  pcl::PointCloud<pcl::PointNormal>::Ptr bun0(new pcl::PointCloud<pcl::PointNormal>);
+  ASSERT_EQ(pcl::io::loadPCDFile(kData + "/bun0.pcd", *bun0), 0);
+  pcl::ImprovedIPD<pcl::PointNormal> ipd;
+  const IpdRun r = reconstruct<pcl::PointNormal>(bun0, ipd);
+  const MeshReport m = checkMesh(toPoints(*bun0), r.triangles);
+  print("bun0.pcd", bun0->size(), m);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_GT(m.vertices_used, bun0->size() * 9 / 10);
+
+  for (const char* f : {"bunny.pcd", "milk.pcd"}) {
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    ASSERT_EQ(pcl::io::loadPCDFile(kData + "/" + f, cloud), 0) << f;
+    const MeshReport mm = run(f, toPoints(cloud));
+    EXPECT_TRUE(mm.isCleanManifold()) << f << ": " << mm.summary();
+    EXPECT_GT(mm.vertices_used, cloud.size() * 9 / 10) << f;
+  }
+}
+
+TEST(Datasets, LidarSweep) {
+  pcl::PointCloud<pcl::PointXYZI> cloud;
+  ASSERT_EQ(pcl::io::loadPCDFile(kDemo + "/lidar_sweep.pcd", cloud), 0);
+  Points pts = toPoints(cloud);
+  const MeshReport m = run("lidar_sweep.pcd", pts);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_GT(m.triangles, cloud.size() / 2);
+}
+
+} // namespace
+} // namespace pcl_ipd_test

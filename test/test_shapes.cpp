@@ -1,0 +1,94 @@
+// Property tests over sampled shapes, sizes and seeds: every output is a clean, oriented
+// manifold; clean closed samples give watertight meshes of the right genus.
+#include "run_ipd.h"
+
+#include <support/mesh_checker.h>
+#include <support/shapes.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <functional>
+#include <string>
+
+namespace pcl_ipd_test {
+namespace {
+
+struct Case {
+  std::string name;
+  std::function<Sample(std::size_t, std::uint64_t)> make;
+  std::size_t n;
+  std::uint64_t seed;
+  double noise = 0; ///< in mean spacings
+};
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+  std::string s = info.param.name + "_" + std::to_string(info.param.n) + "_seed" +
+                  std::to_string(info.param.seed);
+  if (info.param.noise > 0) s += "_noise" + std::to_string(int(info.param.noise * 100));
+  return s;
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (const auto& [name, make] : allSamplers()) {
+    for (std::uint64_t seed : {1, 2, 3}) out.push_back({name, make, 3000, seed});
+    out.push_back({name, make, 12000, 4});
+    out.push_back({name, make, 4000, 5, 0.1});
+    out.push_back({name, make, 4000, 6, 0.3});
+  }
+  return out;
+}
+
+class Shapes : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Shapes, CleanOrientedManifold) {
+  const Case& c = GetParam();
+  Sample s = c.make(c.n, c.seed);
+  if (c.noise > 0) addNoise(s, c.noise, c.seed + 100);
+  auto cloud = toCloud(s.points);
+  pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+  const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
+  const Points pts = toPoints(*cloud);
+  const MeshReport m = checkMesh(pts, r.triangles);
+  const double outward = outwardFraction(pts, r.triangles, s.outward);
+  const double used = double(m.vertices_used) / double(pts.size());
+  std::printf("[figures] %-28s points %6zu tris %6zu used %.4f comps %zu loops %zu chi %ld "
+              "outward %.4f minangle %.1f below10 %.3f\n",
+              caseName({c, 0}).c_str(), pts.size(), r.triangles.size(), used, m.components,
+              m.boundary_loops, m.euler_characteristic, outward, m.min_angle_deg,
+              m.share_below_10deg);
+
+  // Guarantees, on every input.
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  // Outward orientation. Stated tolerances: noise on sharp creases (cube) and heavy noise on
+  // the thin slab fold some patches under (measured: 10-21 % inward); elsewhere >= 97 % face out.
+  const bool hard = (c.name == "cube" && c.noise > 0) || (c.name == "thinSlab" && c.noise > 0.2);
+  EXPECT_GT(outward, hard ? 0.75 : (c.noise > 0.2 ? 0.95 : 0.97)) << "orientation";
+
+  if (c.noise > 0.2) return; // heavy noise: only the guarantees
+  // Targets on clean (and lightly noisy) closed samples: watertight, right genus, all used.
+  // Stated tolerances: one small hole on a smooth clean sample, two with 0.1-spacing noise;
+  // sparse 90-degree creases (cube) leave up to twelve, and with noise only the guarantees hold.
+  const bool crease = c.name == "cube";
+  if (crease && c.noise > 0) return;
+  const std::size_t hole_tolerance = crease ? 12 : (c.noise > 0 ? 2 : 1);
+  if (crease) {
+    EXPECT_GT(outward, 0.98);
+  }
+  if (s.closed) {
+    EXPECT_LE(m.boundary_loops, hole_tolerance) << m.summary();
+    EXPECT_EQ(m.components, static_cast<std::size_t>(s.components)) << m.summary();
+    if (m.boundary_loops == 0 && !crease) {
+      EXPECT_EQ(m.euler_characteristic, 2 * s.components - 2 * s.genus) << m.summary();
+    }
+  } else {
+    EXPECT_EQ(m.components, 1u) << m.summary();
+  }
+  EXPECT_GT(used, 0.995) << m.summary();
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Shapes, ::testing::ValuesIn(cases()), caseName);
+
+} // namespace
+} // namespace pcl_ipd_test

@@ -92,6 +92,9 @@ void printUsage(std::FILE* out, const char* program) {
                " (default: %g)\n"
                "  -normal_dev <deg>     largest angle between adjacent triangle normals,"
                " in (0, 180) (default: %g)\n"
+               "  -pref_fold <deg>      sharper folds are tried only after all smoother"
+               " candidates, in (0, 180)\n"
+               "                        (default: %g)\n"
                "  -surface_dev <deg>    largest angle between a triangle and the plane fitted"
                " to its\n"
                "                        vertices' neighbours, in (0, 90], 90: off (default: %g)\n"
@@ -112,8 +115,8 @@ void printUsage(std::FILE* out, const char* program) {
                "130 interrupted by Ctrl-C (the partial mesh is still written).\n",
                program, d.k_nearest, d.theta / kDegree, energyName(d.energy),
                d.min_triangle_angle / kDegree, d.max_normal_deviation / kDegree,
-               d.max_surface_deviation / kDegree, d.retry_passes, d.max_hole_edges, d.up.x(),
-               d.up.y(), d.up.z());
+               d.preferred_max_fold / kDegree, d.max_surface_deviation / kDegree, d.retry_passes,
+               d.max_hole_edges, d.up.x(), d.up.y(), d.up.z());
 }
 
 // --- argument parsing -------------------------------------------------------------------------
@@ -188,6 +191,10 @@ Options parseArguments(int argc, char** argv) {
       const double deg = parseDouble(arg, value());
       if (!(deg > 0.0 && deg < 180.0)) throw UsageError{"-normal_dev must be in (0, 180) degrees"};
       o.params.max_normal_deviation = deg * kDegree;
+    } else if (arg == "-pref_fold") {
+      const double deg = parseDouble(arg, value());
+      if (!(deg > 0.0 && deg < 180.0)) throw UsageError{"-pref_fold must be in (0, 180) degrees"};
+      o.params.preferred_max_fold = deg * kDegree;
     } else if (arg == "-surface_dev") {
       const double deg = parseDouble(arg, value());
       if (!(deg > 0.0 && deg <= 90.0)) throw UsageError{"-surface_dev must be in (0, 90] degrees"};
@@ -421,6 +428,7 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) 
   params += ",\"energy\":" + jsonString(energyName(p.energy));
   params += ",\"min_angle_deg\":" + jsonNumber(p.min_triangle_angle / kDegree);
   params += ",\"max_normal_dev_deg\":" + jsonNumber(p.max_normal_deviation / kDegree);
+  params += ",\"preferred_max_fold_deg\":" + jsonNumber(p.preferred_max_fold / kDegree);
   params += ",\"max_surface_dev_deg\":" + jsonNumber(p.max_surface_deviation / kDegree);
   params += ",\"retry\":" + std::to_string(p.retry_passes);
   params += ",\"max_hole\":" + std::to_string(p.max_hole_edges);

@@ -35,3 +35,9 @@ pcl_ipd_add_test(test_datasets test_datasets.cpp)
 # The datasets test reads PLY/PCD through PCL's io module.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
 target_link_libraries(test_datasets PRIVATE pcl_io)
+
+# Another project finds the installed package with CMAKE_PREFIX_PATH only.
+add_test(NAME install_and_find_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check_install.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/downstream_scratch)
+set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)

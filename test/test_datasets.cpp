@@ -9,6 +9,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include <cstdio>
+#include <ostream>
 #include <string>
 
 namespace pcl_ipd_test {
@@ -39,6 +40,10 @@ struct GroundTruth {
   int genus;
   std::size_t loops;
 };
+
+void PrintTo(const GroundTruth& g, std::ostream* os) {
+  *os << g.file;
+}
 
 class ClosedMeshes : public ::testing::TestWithParam<GroundTruth> {};
 

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <ostream>
 #include <string>
 
 namespace pcl_ipd_test {
@@ -21,6 +22,11 @@ struct Case {
   std::uint64_t seed;
   double noise = 0; ///< in mean spacings
 };
+
+// gtest prints parameters into test names (and so into ctest's list): keep that readable.
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " n=" << c.n << " seed=" << c.seed;
+}
 
 std::string caseName(const ::testing::TestParamInfo<Case>& info) {
   std::string s = info.param.name + "_" + std::to_string(info.param.n) + "_seed" +

@@ -9,6 +9,7 @@
 #include <pcl/common/io.h>
 #include <pcl/search/kdtree.h>
 
+#include <algorithm>
 #include <set>
 
 namespace pcl_ipd_test {
@@ -161,6 +162,14 @@ struct Recorder : pcl_ipd::GrowthObserver {
     vertices.insert(t.begin(), t.end());
   }
   void boundary(int, int) override { ++boundaries; }
+  std::size_t edges = 0, chosen_in_ranked = 0, chosen_none = 0;
+  void edge(int, int, const std::vector<int>& ranked, int chosen) override {
+    ++edges;
+    if (chosen == -1)
+      ++chosen_none;
+    else if (std::find(ranked.begin(), ranked.end(), chosen) != ranked.end())
+      ++chosen_in_ranked;
+  }
   void componentDone(int) override { ++done; }
 };
 
@@ -178,6 +187,9 @@ TEST(Api, ObserverSeesEveryTriangleInCloudIndices) {
   EXPECT_EQ(rec.triangles, r.triangles.size());
   EXPECT_EQ(rec.seeds, static_cast<std::size_t>(ipd.getNumberOfComponents()));
   EXPECT_EQ(rec.done, rec.seeds);
+  EXPECT_GT(rec.edges, r.triangles.size() / 2);
+  EXPECT_EQ(rec.chosen_in_ranked + rec.chosen_none, rec.edges);
+  EXPECT_EQ(rec.chosen_none, rec.boundaries);
   for (int v : rec.vertices) EXPECT_EQ(v % 2, 0);
 }
 

@@ -340,10 +340,16 @@ void Grower::processEdge(int i, int j) {
     for (int s = 0; s < cloud_.neighbourCount(v); ++s) consider(nb[s]);
   }
   std::sort(candidates_.begin(), candidates_.end());
-  // tryCandidate may reuse candidates_ through earFor; iterate over a copy.
-  const std::vector<Candidate> ranked = candidates_;
-  for (const Candidate& c : ranked)
-    if (tryCandidate(i, j, nij, c.index)) return;
+  const std::vector<Candidate>& ranked = candidates_;
+  int chosen = -1;
+  for (std::size_t c = 0; c < ranked.size() && chosen == -1; ++c)
+    if (tryCandidate(i, j, nij, ranked[c].index)) chosen = ranked[c].index;
+  if (callbacks_.observer) {
+    std::vector<int> order(ranked.size());
+    for (std::size_t c = 0; c < ranked.size(); ++c) order[c] = ranked[c].index;
+    callbacks_.observer->edge(i, j, order, chosen);
+  }
+  if (chosen != -1) return;
 
   mesh_.setStatus(e, EdgeStatus::Boundary);
   boundary_edges_.push_back(e);

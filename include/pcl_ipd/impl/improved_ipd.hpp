@@ -30,6 +30,11 @@ public:
     target_.triangle(map(t), map(from), map(to));
   }
   void boundary(int from, int to) override { target_.boundary(map(from), map(to)); }
+  void edge(int from, int to, const std::vector<int>& ranked, int chosen) override {
+    mapped_.resize(ranked.size());
+    for (std::size_t c = 0; c < ranked.size(); ++c) mapped_[c] = map(ranked[c]);
+    target_.edge(map(from), map(to), mapped_, map(chosen));
+  }
   void componentDone(int component) override { target_.componentDone(component); }
 
 private:
@@ -39,6 +44,7 @@ private:
   }
   GrowthObserver& target_;
   const pcl::Indices& map_;
+  std::vector<int> mapped_;
 };
 
 } // namespace detail

@@ -162,6 +162,8 @@ struct Recorder : pcl_ipd::GrowthObserver {
     vertices.insert(t.begin(), t.end());
   }
   void boundary(int, int) override { ++boundaries; }
+  std::size_t removed_count = 0;
+  void removed(const std::array<int, 3>&) override { ++removed_count; }
   std::size_t edges = 0, chosen_in_ranked = 0, chosen_none = 0;
   void edge(int, int, const std::vector<int>& ranked, int chosen) override {
     ++edges;
@@ -184,7 +186,7 @@ TEST(Api, ObserverSeesEveryTriangleInCloudIndices) {
   ipd.setGrowthObserver(&rec);
   ipd.setIndices(subset);
   const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
-  EXPECT_EQ(rec.triangles, r.triangles.size());
+  EXPECT_EQ(rec.triangles - rec.removed_count, r.triangles.size());
   EXPECT_EQ(rec.seeds, static_cast<std::size_t>(ipd.getNumberOfComponents()));
   EXPECT_EQ(rec.done, rec.seeds);
   EXPECT_GT(rec.edges, r.triangles.size() / 2);

@@ -81,7 +81,10 @@ TEST(Datasets, FullStanfordBunny) {
   const MeshReport m = run("bun_zipper.ply", pts);
   EXPECT_TRUE(m.isCleanManifold()) << m.summary();
   EXPECT_EQ(m.components, 1u) << m.summary();
-  EXPECT_LE(m.boundary_loops, 30u) << m.summary();
+  // The scan has 5 real holes at the bottom; a few small ones may remain in doubly scanned
+  // areas, but no spurious handle: genus 0.
+  EXPECT_LE(m.boundary_loops, 8u) << m.summary();
+  EXPECT_EQ(m.euler_characteristic, 2 - static_cast<long>(m.boundary_loops)) << m.summary();
   EXPECT_GT(m.vertices_used, pts.size() * 995 / 1000) << m.summary();
 }
 

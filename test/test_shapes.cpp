@@ -74,11 +74,12 @@ TEST_P(Shapes, CleanOrientedManifold) {
 
   if (c.noise > 0.2) return; // heavy noise: only the guarantees
   // Targets on clean (and lightly noisy) closed samples: watertight, right genus, all used.
-  // Stated tolerances: one small hole on a smooth clean sample, two with 0.1-spacing noise;
-  // sparse 90-degree creases (cube) leave up to twelve, and with noise only the guarantees hold.
+  // Stated tolerances: none on a smooth clean sample (watertight), one small hole with
+  // 0.1-spacing noise; sparse 90-degree creases (cube) leave up to four, and with noise only the
+  // guarantees hold.
   const bool crease = c.name == "cube";
   if (crease && c.noise > 0) return;
-  const std::size_t hole_tolerance = crease ? 12 : (c.noise > 0 ? 2 : 1);
+  const std::size_t hole_tolerance = crease ? 4 : (c.noise > 0 ? 1 : 0);
   if (crease) {
     EXPECT_GT(outward, 0.98);
   }

@@ -216,6 +216,37 @@ void Grower::retryBoundaries(std::vector<int>& edges) {
   }
 }
 
+std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
+  std::vector<int> around;
+  for (int v : loop)
+    mesh_.forEachEdge(v, [&](int e, int) {
+      for (int side = 0; side < 2; ++side) {
+        const int t = mesh_.edgeTriangle(e, side);
+        if (t >= 0 && std::find(around.begin(), around.end(), t) == around.end())
+          around.push_back(t);
+      }
+    });
+  std::sort(around.begin(), around.end());
+  std::size_t removed = 0;
+  // Peeling one triangle can make its neighbour removable; a few sweeps reach them all.
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int t : around)
+      if (mesh_.removable(t)) {
+        const Triangle tri = mesh_.triangles()[t];
+        mesh_.removeTriangle(t, new_front_);
+        if (callbacks_.observer) callbacks_.observer->removed(tri);
+        for (int v : tri)
+          if (mesh_.kind(v) == VertexKind::Free) --used_;
+        for (const auto& e : new_front_) queue_.push_back(e);
+        ++removed;
+        changed = true;
+      }
+  }
+  drain();
+  return removed;
+}
+
 bool Grower::findSeed(Triangle& seed) {
   for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
     if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;

@@ -34,6 +34,9 @@ public:
   bool cancelled() const { return cancelled_; }
   int components() const { return components_; }
   std::size_t usedPoints() const { return used_; }
+  /// Removes the triangles around `loop` that can go without pinching a vertex, then grows the
+  /// opening again with the usual rules; returns the number of triangles removed.
+  std::size_t retractAndRegrow(const std::vector<int>& loop);
   /// Gluing front edge s->t to a triangle whose third vertex is x stays within the fold limit.
   bool foldFree(int s, int t, int x) const;
   /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.

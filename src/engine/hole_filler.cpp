@@ -28,6 +28,32 @@ std::vector<std::vector<int>> frontLoops(const MeshState& mesh) {
 
 namespace {
 
+constexpr int kRetractRounds = 2;
+// A loop whose component has fewer triangles than this is the outline of a small patch, not a
+// hole in a surface: retracting it would only delete the patch.
+constexpr std::size_t kMinHostTriangles = 64;
+
+bool hostIsLarge(const MeshState& mesh, const std::vector<int>& loop) {
+  std::vector<int> seen, todo;
+  const auto visit = [&](int t) {
+    if (t >= 0 && std::find(seen.begin(), seen.end(), t) == seen.end()) {
+      seen.push_back(t);
+      todo.push_back(t);
+    }
+  };
+  mesh.forEachEdge(loop.front(), [&](int e, int) { visit(mesh.edgeTriangle(e, 0)); });
+  while (!todo.empty() && seen.size() < kMinHostTriangles) {
+    const Triangle t = mesh.triangles()[todo.back()];
+    todo.pop_back();
+    for (int s = 0; s < 3; ++s) {
+      const int e = mesh.findEdge(t[s], t[(s + 1) % 3]);
+      visit(mesh.edgeTriangle(e, 0));
+      visit(mesh.edgeTriangle(e, 1));
+    }
+  }
+  return seen.size() >= kMinHostTriangles;
+}
+
 // One ear (a, b, c) of the loop, b being removed; its cost is the length of the new edge.
 bool earCost(Grower& g, const std::vector<Eigen::Vector3d>& pos, int a, int b, int c, bool last,
              double& cost) {
@@ -68,9 +94,21 @@ bool closeLoop(Grower& g, const std::vector<Eigen::Vector3d>& pos, std::vector<i
 std::size_t fillSmallHoles(Grower& grower, int max_edges) {
   if (max_edges < 3) return 0;
   std::size_t closed = 0;
-  for (const auto& loop : frontLoops(grower.mesh())) {
-    if (static_cast<int>(loop.size()) > max_edges) continue;
-    if (closeLoop(grower, grower.positions(), loop)) ++closed;
+  const auto small = [&](const std::vector<int>& loop) {
+    return static_cast<int>(loop.size()) <= max_edges;
+  };
+  for (const auto& loop : frontLoops(grower.mesh()))
+    if (small(loop) && closeLoop(grower, grower.positions(), loop)) ++closed;
+  // A small loop that ear clipping cannot close usually sits in a fold the growth made (a
+  // doubly scanned patch, a sparse crease): peel the triangles around it and grow it again.
+  for (int round = 0; round < kRetractRounds; ++round) {
+    std::vector<std::vector<int>> stuck;
+    for (auto& loop : frontLoops(grower.mesh()))
+      if (small(loop) && hostIsLarge(grower.mesh(), loop)) stuck.push_back(std::move(loop));
+    if (stuck.empty()) break;
+    for (const auto& loop : stuck) grower.retractAndRegrow(loop);
+    for (const auto& loop : frontLoops(grower.mesh()))
+      if (small(loop) && closeLoop(grower, grower.positions(), loop)) ++closed;
   }
   return closed;
 }

@@ -201,6 +201,7 @@ bool IntegrityChecker::coversMesh(int a, int b, int c) {
   Eigen::Vector2d pt[3], pu[3];
   for (int s = 0; s < 3; ++s) pt[s] = {(t.p[s] - t.p[0]).dot(u), (t.p[s] - t.p[0]).dot(w)};
   for (int id : ids_) {
+    if (!mesh_.alive(id)) continue;
     const Triangle& o = mesh_.triangles()[id];
     bool near = true;
     for (int s = 0; s < 3 && near; ++s) {
@@ -230,6 +231,7 @@ bool IntegrityChecker::fits(int a, int b, int c) {
   const Vec pad = Vec::Constant(kTol * 10 * ((hi - lo).norm() + 1e-300));
   grid_.query(lo - pad, hi + pad, ids_);
   for (int id : ids_) {
+    if (!mesh_.alive(id)) continue;
     const Triangle& tri = mesh_.triangles()[id];
     if (trianglesConflict(t, make(tri[0], tri[1], tri[2]))) return false;
   }

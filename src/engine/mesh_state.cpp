@@ -56,6 +56,55 @@ int MeshState::createEdge(int a, int b, int t) {
   return e;
 }
 
+void MeshState::unlinkEdge(int e) {
+  for (int side = 0; side < 2; ++side) {
+    const int v = edges_[e].v[side];
+    int* link = &first_edge_[v];
+    while (*link != e) {
+      Edge& ed = edges_[*link];
+      link = &ed.next[ed.v[0] == v ? 0 : 1];
+    }
+    *link = edges_[e].next[side];
+  }
+  edges_[e].v[0] = edges_[e].v[1] = -1;
+}
+
+bool MeshState::removable(int t) const {
+  if (!alive(t)) return false;
+  const Triangle& tri = triangles_[t];
+  for (int s = 0; s < 3; ++s) {
+    const int v = tri[s], a = tri[(s + 1) % 3], b = tri[(s + 2) % 3];
+    const bool inner_a = edges_[findEdge(v, a)].status == EdgeStatus::Inner;
+    const bool inner_b = edges_[findEdge(v, b)].status == EdgeStatus::Inner;
+    if (inner_a && inner_b && kind(v) == VertexKind::Front) return false;
+  }
+  return true;
+}
+
+void MeshState::removeTriangle(int t, std::vector<std::pair<int, int>>& new_front) {
+  new_front.clear();
+  const Triangle tri = triangles_[t];
+  for (int s = 0; s < 3; ++s) {
+    const int x = tri[s], y = tri[(s + 1) % 3];
+    const int e = findEdge(x, y);
+    Edge& ed = edges_[e];
+    if (ed.status == EdgeStatus::Inner) {
+      // The other triangle traverses y->x; the one now missing traverses x->y.
+      ed.tri[0] = ed.tri[0] == t ? ed.tri[1] : ed.tri[0];
+      ed.tri[1] = -1;
+      ed.status = EdgeStatus::Active;
+      linkAdd(&out_[2 * x], y);
+      linkAdd(&in_[2 * y], x);
+      new_front.emplace_back(x, y);
+    } else {
+      linkRemove(&out_[2 * y], x);
+      linkRemove(&in_[2 * x], y);
+      unlinkEdge(e);
+    }
+  }
+  triangles_[t] = {-1, -1, -1};
+}
+
 int MeshState::addTriangle(const Triangle& tri, const Eigen::Vector3d& n,
                            std::vector<std::pair<int, int>>& new_front) {
   const int t = static_cast<int>(triangles_.size());

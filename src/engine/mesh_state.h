@@ -53,6 +53,14 @@ public:
   int addTriangle(const Triangle& tri, const Eigen::Vector3d& n,
                   std::vector<std::pair<int, int>>& new_front);
 
+  /// Whether removing triangle t keeps every vertex on at most one front loop: a vertex whose
+  /// two edges in t are both inner must not already be on the front.
+  bool removable(int t) const;
+  /// Removes triangle t (it stays as a tombstone, see alive()). Its inner edges become front
+  /// edges, reported through `new_front`; its front edges disappear.
+  void removeTriangle(int t, std::vector<std::pair<int, int>>& new_front);
+  bool alive(int t) const { return triangles_[t][0] >= 0; }
+
   /// Calls f(edge id, other endpoint) for every edge at v.
   template <class F> void forEachEdge(int v, F&& f) const {
     for (int e = first_edge_[v]; e != -1;) {
@@ -75,6 +83,7 @@ private:
   };
 
   int createEdge(int a, int b, int t);
+  void unlinkEdge(int e);
   static void linkAdd(int* slot, int value);
   static void linkRemove(int* slot, int value);
 

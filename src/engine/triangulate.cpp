@@ -139,7 +139,8 @@ Result triangulate(const EngineInput& input, const Parameters& params,
   t0 = Clock::now();
   r.cancelled = grower.cancelled();
   const auto& mesh = grower.mesh();
-  r.triangles = mesh.triangles();
+  for (std::size_t t = 0; t < mesh.triangles().size(); ++t)
+    if (mesh.alive(static_cast<int>(t))) r.triangles.push_back(mesh.triangles()[t]);
   fillStates(cloud, mesh, r.cancelled, r);
   labelComponents(r.triangles, r);
   r.boundary_loops = detail::frontLoops(mesh);

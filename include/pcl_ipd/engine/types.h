@@ -80,13 +80,16 @@ public:
   /// A new component starts with this seed triangle (already oriented).
   virtual void seed(int /*component*/, const std::array<int, 3>& /*triangle*/) {}
   /// A triangle was added while processing active edge from -> to; seed triangles and closed
-  /// holes are reported too (a seed with from = to = -1), so the events replay the whole mesh.
+  /// holes are reported too (a seed with from = to = -1); with removed() they replay the mesh.
   virtual void triangle(const std::array<int, 3>& /*triangle*/, int /*from*/, int /*to*/) {}
   /// Active edge from -> to was processed: `ranked` holds its candidates (points inside its
   /// influence region, best energy first) and `chosen` the one taken, or -1. Called once the
   /// outcome is known: after the triangle() events it produced, before boundary() when nothing
   /// fitted.
   virtual void edge(int /*from*/, int /*to*/, const std::vector<int>& /*ranked*/, int /*chosen*/) {}
+  /// A triangle was taken out again: small holes that cannot be closed are retracted and grown
+  /// anew. triangle() minus removed() events replay the final mesh.
+  virtual void removed(const std::array<int, 3>& /*triangle*/) {}
   /// The directed front edge from -> to found no candidate and became a boundary edge.
   virtual void boundary(int /*from*/, int /*to*/) {}
   /// The component finished growing.

@@ -30,6 +30,7 @@ public:
     target_.triangle(map(t), map(from), map(to));
   }
   void boundary(int from, int to) override { target_.boundary(map(from), map(to)); }
+  void removed(const std::array<int, 3>& t) override { target_.removed(map(t)); }
   void edge(int from, int to, const std::vector<int>& ranked, int chosen) override {
     mapped_.resize(ranked.size());
     for (std::size_t c = 0; c < ranked.size(); ++c) mapped_[c] = map(ranked[c]);

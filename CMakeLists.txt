@@ -29,6 +29,8 @@ add_library(pcl_ipd SHARED
   src/engine/triangle_grid.cpp
   src/engine/integrity.cpp
   src/engine/grower.cpp
+  src/engine/seeding.cpp
+  src/engine/surface_checks.cpp
   src/engine/hole_filler.cpp
   src/engine/triangulate.cpp
   src/improved_ipd.cpp

@@ -101,9 +101,9 @@ public:
   bool finished() const { return next_ >= rec_.events.size(); }
   std::size_t applied() const { return next_; }
 
-  /// Applies events until `count` Triangle events have been applied (or the end); with
-  /// `through_edge` it then also applies the Edge event (and Boundary) that follows them.
-  void applyTriangles(std::size_t count, bool through_edge = false);
+  /// Applies events until `count` Triangle events have been applied, and the events that
+  /// follow the last of them up to the next Triangle event (or the end).
+  void applyTriangles(std::size_t count);
   /// Applies events up to and including the next Edge event (and the Boundary event that
   /// reports the same edge, if any): one step of the growth.
   void step();

@@ -1,3 +1,5 @@
+// The region-growing loop (paper §III): active edges, their candidates and the topological
+// cases A-E, boundary retries and the retraction of stuck holes.
 #include "engine/grower.h"
 
 #include "engine/energy.h"
@@ -9,13 +11,6 @@
 
 namespace pcl_ipd {
 namespace detail {
-namespace {
-
-// Triangles, or processed edges and seed candidates, between two progress reports: small enough
-// for a responsive cancel, large enough to cost nothing.
-constexpr std::size_t kReportEvery = 4096;
-
-} // namespace
 
 Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
                const EngineCallbacks& callbacks)
@@ -66,79 +61,6 @@ bool Grower::foldFree(int s, int t, int x) const {
   const int e = mesh_.findEdge(s, t);
   return foldAllowed(pos_[s], pos_[t], mesh_.normal(mesh_.frontTriangle(e)), pos_[x],
                      cos_max_deviation_);
-}
-
-bool Grower::alongSurface(int a, int b, int c) const {
-  const Eigen::Vector3d n = triangleNormal(a, b, c);
-  for (int v : {a, b, c}) {
-    const Eigen::Vector3d& s = cloud_.surface_normals[v];
-    if (s.squaredNorm() > 0 && std::abs(n.dot(s)) < cos_surface_deviation_) return false;
-  }
-  return true;
-}
-
-namespace {
-
-// Corner of triangle (v, a, b) at v as an angular interval in the plane with basis (u, w).
-struct Corner {
-  double start, width;
-};
-
-bool cornerOf(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-              const Eigen::Vector3d& n, const Eigen::Vector3d& u, const Eigen::Vector3d& w,
-              Corner& c) {
-  const Eigen::Vector3d da = a - v, db = b - v;
-  const double aa = std::atan2(da.dot(w), da.dot(u)), ab = std::atan2(db.dot(w), db.dot(u));
-  if (da.cross(db).dot(n) <= 0) return false; // winds the other way round the tangent plane
-  c.start = aa;
-  c.width = std::remainder(ab - aa, 2 * M_PI);
-  if (c.width < 0) c.width += 2 * M_PI;
-  return true;
-}
-
-bool cornersOverlap(const Corner& x, const Corner& y) {
-  // Shared edges make corners touch; only a positive overlap counts.
-  constexpr double kSlack = 1e-9;
-  const auto ahead = [](double from, double to) {
-    const double d = std::remainder(to - from, 2 * M_PI);
-    return d < 0 ? d + 2 * M_PI : d;
-  };
-  return ahead(x.start, y.start) < x.width - kSlack || ahead(y.start, x.start) < y.width - kSlack;
-}
-
-} // namespace
-
-// At a vertex whose neighbourhood is planar, the fan of triangles must stay a fan when seen
-// along the surface normal: the new corner may neither overlap an existing one nor wind the
-// other way. On a curved surface two such corners can avoid each other in 3D (one chord passes
-// under the other), so the triangle test alone lets the fan wrap over itself.
-bool Grower::fansStayFlat(int a, int b, int c) const {
-  const Triangle t = {a, b, c};
-  const Eigen::Vector3d nt = triangleNormal(a, b, c);
-  for (int s = 0; s < 3; ++s) {
-    const int v = t[s];
-    Eigen::Vector3d n = cloud_.surface_normals[v];
-    if (n.squaredNorm() == 0 || mesh_.kind(v) == VertexKind::Free) continue;
-    if (n.dot(nt) < 0) n = -n;
-    const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
-    Corner mine, other;
-    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], n, u, w, mine)) return false;
-    bool ok = true;
-    mesh_.forEachEdge(v, [&](int e, int) {
-      for (int side = 0; side < 2 && ok; ++side) {
-        const int id = mesh_.edgeTriangle(e, side);
-        if (id < 0) continue;
-        const Triangle& o = mesh_.triangles()[id];
-        const int k = o[0] == v ? 0 : (o[1] == v ? 1 : 2);
-        // Each triangle is met once per incident edge; testing it twice is harmless.
-        if (!cornerOf(pos_[v], pos_[o[(k + 1) % 3]], pos_[o[(k + 2) % 3]], n, u, w, other) ||
-            cornersOverlap(mine, other))
-          ok = false;
-      }
-    });
-    if (!ok) return false;
-  }
-  return true;
 }
 
 bool Grower::reportProgress(const char* stage) {
@@ -245,102 +167,6 @@ std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
   }
   drain();
   return removed;
-}
-
-bool Grower::findSeed(Triangle& seed) {
-  for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
-    if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
-    const int p = seed_order_[seed_cursor_];
-    if (seed_rejected_[p] || mesh_.kind(p) != VertexKind::Free) continue;
-    if (seedTriangleFor(p, seed)) return true;
-    seed_rejected_[p] = 1;
-  }
-  return false;
-}
-
-bool Grower::seedTriangleFor(int p, Triangle& seed) {
-  const int* nb = cloud_.neighbours(p);
-  const int count = cloud_.neighbourCount(p);
-  // A point whose neighbourhood is mostly meshed is a leftover of a grown component, not the
-  // top of a new one.
-  int free_count = 0, q = -1;
-  for (int e = 0; e < count; ++e)
-    if (mesh_.kind(nb[e]) == VertexKind::Free) {
-      ++free_count;
-      if (q == -1) q = nb[e];
-    }
-  if (q == -1 || 2 * free_count < count) return false;
-
-  // Paper §III.A step 3: R from kNN(P) and kNN(Q) minimising E0.
-  ++mark_now_;
-  candidates_.clear();
-  const auto consider = [&](int r) {
-    if (r == p || r == q || mark_[r] == mark_now_) return;
-    mark_[r] = mark_now_;
-    if (mesh_.kind(r) != VertexKind::Free || !wellShaped(p, q, r)) return;
-    candidates_.push_back({seedEnergy(pos_[p], pos_[q], pos_[r]), r});
-  };
-  for (int e = 0; e < count; ++e) consider(nb[e]);
-  const int* nq = cloud_.neighbours(q);
-  for (int e = 0; e < cloud_.neighbourCount(q); ++e) consider(nq[e]);
-  std::sort(candidates_.begin(), candidates_.end());
-  for (const Candidate& c : candidates_) {
-    if (!integrity_.fits(p, q, c.index)) continue;
-    seed = {p, q, c.index};
-    orientSeed(seed);
-    return true;
-  }
-  return false;
-}
-
-// How strongly the mesh triangles near the seed agree with its winding (positive) or disagree.
-// Across a bend between two consistently oriented triangles, each centre lies on the far side
-// of the other's tangent plane for a convex bend and on the near side for a concave one, so
-// (n_t . d)(n_s . d) < 0 whatever the bend; on gentle bends the normals also simply agree.
-double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) const {
-  const Eigen::Vector3d c = (pos_[seed[0]] + pos_[seed[1]] + pos_[seed[2]]) / 3.0;
-  double vote = 0;
-  std::vector<int> seen;
-  for (int v : seed) {
-    const int* nb = cloud_.neighbours(v);
-    for (int s = 0; s < cloud_.neighbourCount(v); ++s)
-      mesh_.forEachEdge(nb[s], [&](int e, int) {
-        const int t = mesh_.edgeTriangle(e, 0);
-        if (std::find(seen.begin(), seen.end(), t) != seen.end()) return;
-        seen.push_back(t);
-        const Triangle& tri = mesh_.triangles()[t];
-        const Eigen::Vector3d d = c - (pos_[tri[0]] + pos_[tri[1]] + pos_[tri[2]]) / 3.0;
-        const double len = d.norm();
-        if (!(len > 0)) return;
-        const Eigen::Vector3d& nt = mesh_.normal(t);
-        const double bend = -(nt.dot(d) / len) * (n.dot(d) / len);
-        vote += (nt.dot(n) + 2.0 * bend) / len;
-      });
-  }
-  return vote;
-}
-
-// Paper §III.A step 4: outward means along +z at the topmost point. That holds for the first
-// seed only; later seeds follow the input normals, else the mesh already grown next to them,
-// else the paper's rule, and a near-vertical seed far from everything points away from the
-// centroid.
-void Grower::orientSeed(Triangle& seed) const {
-  const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
-  double vote = 0;
-  if (params_.use_input_normals) {
-    const Eigen::Vector3d s =
-        cloud_.normals[seed[0]] + cloud_.normals[seed[1]] + cloud_.normals[seed[2]];
-    if (s.norm() > 0.5) vote = s.dot(n);
-  }
-  if (vote == 0 && !mesh_.triangles().empty()) vote = meshVote(seed, n);
-  if (vote == 0) {
-    const double up = n.dot(params_.up.normalized());
-    if (std::abs(up) >= 0.1)
-      vote = up;
-    else
-      vote = n.dot(pos_[seed[0]] - centroid_);
-  }
-  if (vote < 0) std::swap(seed[1], seed[2]);
 }
 
 void Grower::processEdge(int i, int j) {

@@ -45,6 +45,10 @@ public:
   bool reportProgress(const char* stage);
 
 private:
+  /// Triangles, or processed edges and seed candidates, between two progress reports: small
+  /// enough for a responsive cancel, large enough to cost nothing.
+  static constexpr std::size_t kReportEvery = 4096;
+
   struct Candidate {
     double energy;
     int index;

@@ -1,0 +1,112 @@
+// Seed triangles (paper §III.A): the topmost free point, its nearest neighbour, the R of
+// least E0, and the orientation of every further component.
+#include "engine/grower.h"
+
+#include "engine/energy.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_ipd {
+namespace detail {
+
+bool Grower::findSeed(Triangle& seed) {
+  for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
+    if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
+    const int p = seed_order_[seed_cursor_];
+    if (seed_rejected_[p] || mesh_.kind(p) != VertexKind::Free) continue;
+    if (seedTriangleFor(p, seed)) return true;
+    seed_rejected_[p] = 1;
+  }
+  return false;
+}
+
+bool Grower::seedTriangleFor(int p, Triangle& seed) {
+  const int* nb = cloud_.neighbours(p);
+  const int count = cloud_.neighbourCount(p);
+  // A point whose neighbourhood is mostly meshed is a leftover of a grown component, not the
+  // top of a new one.
+  int free_count = 0, q = -1;
+  for (int e = 0; e < count; ++e)
+    if (mesh_.kind(nb[e]) == VertexKind::Free) {
+      ++free_count;
+      if (q == -1) q = nb[e];
+    }
+  if (q == -1 || 2 * free_count < count) return false;
+
+  // Paper §III.A step 3: R from kNN(P) and kNN(Q) minimising E0.
+  ++mark_now_;
+  candidates_.clear();
+  const auto consider = [&](int r) {
+    if (r == p || r == q || mark_[r] == mark_now_) return;
+    mark_[r] = mark_now_;
+    if (mesh_.kind(r) != VertexKind::Free || !wellShaped(p, q, r)) return;
+    candidates_.push_back({seedEnergy(pos_[p], pos_[q], pos_[r]), r});
+  };
+  for (int e = 0; e < count; ++e) consider(nb[e]);
+  const int* nq = cloud_.neighbours(q);
+  for (int e = 0; e < cloud_.neighbourCount(q); ++e) consider(nq[e]);
+  std::sort(candidates_.begin(), candidates_.end());
+  for (const Candidate& c : candidates_) {
+    if (!integrity_.fits(p, q, c.index)) continue;
+    seed = {p, q, c.index};
+    orientSeed(seed);
+    return true;
+  }
+  return false;
+}
+
+// How strongly the mesh triangles near the seed agree with its winding (positive) or disagree.
+// Across a bend between two consistently oriented triangles, each centre lies on the far side
+// of the other's tangent plane for a convex bend and on the near side for a concave one, so
+// (n_t . d)(n_s . d) < 0 whatever the bend; on gentle bends the normals also simply agree.
+double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) const {
+  const Eigen::Vector3d c = (pos_[seed[0]] + pos_[seed[1]] + pos_[seed[2]]) / 3.0;
+  double vote = 0;
+  std::vector<int> seen;
+  for (int v : seed) {
+    const int* nb = cloud_.neighbours(v);
+    for (int s = 0; s < cloud_.neighbourCount(v); ++s)
+      mesh_.forEachEdge(nb[s], [&](int e, int) {
+        const int t = mesh_.edgeTriangle(e, 0);
+        if (std::find(seen.begin(), seen.end(), t) != seen.end()) return;
+        seen.push_back(t);
+        const Triangle& tri = mesh_.triangles()[t];
+        const Eigen::Vector3d d = c - (pos_[tri[0]] + pos_[tri[1]] + pos_[tri[2]]) / 3.0;
+        const double len = d.norm();
+        if (!(len > 0)) return;
+        const Eigen::Vector3d& nt = mesh_.normal(t);
+        const double bend = -(nt.dot(d) / len) * (n.dot(d) / len);
+        vote += (nt.dot(n) + 2.0 * bend) / len;
+      });
+  }
+  return vote;
+}
+
+// Paper §III.A step 4: outward means along +z at the topmost point. That holds for the first
+// seed only; later seeds follow the input normals, else the mesh already grown next to them,
+// else the paper's rule, and a near-vertical seed far from everything points away from the
+// centroid.
+void Grower::orientSeed(Triangle& seed) const {
+  const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
+  double vote = 0;
+  if (params_.use_input_normals) {
+    const Eigen::Vector3d s =
+        cloud_.normals[seed[0]] + cloud_.normals[seed[1]] + cloud_.normals[seed[2]];
+    if (s.norm() > 0.5) vote = s.dot(n);
+  }
+  if (vote == 0 && !mesh_.triangles().empty()) vote = meshVote(seed, n);
+  if (vote == 0) {
+    const double up = n.dot(params_.up.normalized());
+    if (std::abs(up) >= 0.1)
+      vote = up;
+    else
+      vote = n.dot(pos_[seed[0]] - centroid_);
+  }
+  if (vote < 0) std::swap(seed[1], seed[2]);
+}
+
+} // namespace detail
+} // namespace pcl_ipd

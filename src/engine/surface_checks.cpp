@@ -1,0 +1,88 @@
+// Checks of new triangles against the local surface: the kNN plane fits and the vertex fans.
+#include "engine/grower.h"
+
+#include "engine/energy.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_ipd {
+namespace detail {
+
+bool Grower::alongSurface(int a, int b, int c) const {
+  const Eigen::Vector3d n = triangleNormal(a, b, c);
+  for (int v : {a, b, c}) {
+    const Eigen::Vector3d& s = cloud_.surface_normals[v];
+    if (s.squaredNorm() > 0 && std::abs(n.dot(s)) < cos_surface_deviation_) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Corner of triangle (v, a, b) at v as an angular interval in the plane with basis (u, w).
+struct Corner {
+  double start, width;
+};
+
+bool cornerOf(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+              const Eigen::Vector3d& n, const Eigen::Vector3d& u, const Eigen::Vector3d& w,
+              Corner& c) {
+  const Eigen::Vector3d da = a - v, db = b - v;
+  const double aa = std::atan2(da.dot(w), da.dot(u)), ab = std::atan2(db.dot(w), db.dot(u));
+  if (da.cross(db).dot(n) <= 0) return false; // winds the other way round the tangent plane
+  c.start = aa;
+  c.width = std::remainder(ab - aa, 2 * M_PI);
+  if (c.width < 0) c.width += 2 * M_PI;
+  return true;
+}
+
+bool cornersOverlap(const Corner& x, const Corner& y) {
+  // Shared edges make corners touch; only a positive overlap counts.
+  constexpr double kSlack = 1e-9;
+  const auto ahead = [](double from, double to) {
+    const double d = std::remainder(to - from, 2 * M_PI);
+    return d < 0 ? d + 2 * M_PI : d;
+  };
+  return ahead(x.start, y.start) < x.width - kSlack || ahead(y.start, x.start) < y.width - kSlack;
+}
+
+} // namespace
+
+// At a vertex whose neighbourhood is planar, the fan of triangles must stay a fan when seen
+// along the surface normal: the new corner may neither overlap an existing one nor wind the
+// other way. On a curved surface two such corners can avoid each other in 3D (one chord passes
+// under the other), so the triangle test alone lets the fan wrap over itself.
+bool Grower::fansStayFlat(int a, int b, int c) const {
+  const Triangle t = {a, b, c};
+  const Eigen::Vector3d nt = triangleNormal(a, b, c);
+  for (int s = 0; s < 3; ++s) {
+    const int v = t[s];
+    Eigen::Vector3d n = cloud_.surface_normals[v];
+    if (n.squaredNorm() == 0 || mesh_.kind(v) == VertexKind::Free) continue;
+    if (n.dot(nt) < 0) n = -n;
+    const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
+    Corner mine, other;
+    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], n, u, w, mine)) return false;
+    bool ok = true;
+    mesh_.forEachEdge(v, [&](int e, int) {
+      for (int side = 0; side < 2 && ok; ++side) {
+        const int id = mesh_.edgeTriangle(e, side);
+        if (id < 0) continue;
+        const Triangle& o = mesh_.triangles()[id];
+        const int k = o[0] == v ? 0 : (o[1] == v ? 1 : 2);
+        // Each triangle is met once per incident edge; testing it twice is harmless.
+        if (!cornerOf(pos_[v], pos_[o[(k + 1) % 3]], pos_[o[(k + 2) % 3]], n, u, w, other) ||
+            cornersOverlap(mine, other))
+          ok = false;
+      }
+    });
+    if (!ok) return false;
+  }
+  return true;
+}
+
+} // namespace detail
+} // namespace pcl_ipd

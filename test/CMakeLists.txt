@@ -41,3 +41,9 @@ add_test(NAME install_and_find_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check_install.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/downstream_scratch)
 set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)
+
+if(TARGET pcl_ipd_reconstruct)
+  add_test(NAME cli_exit_codes_and_report
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:pcl_ipd_reconstruct>
+            ${PCL_IPD_TEST_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
+endif()

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# pcl_ipd_reconstruct from the outside: exit codes, messages and the JSON report.
+# Arguments: the program, the test data directory, a scratch directory.
+set -uo pipefail
+prog="$1"
+data="$2"
+tmp="$3"
+rm -rf "$tmp" && mkdir -p "$tmp"
+fail=0
+expect() { # expect CODE PATTERN -- command...
+  local want="$1" pattern="$2"
+  shift 3
+  local out code
+  out=$("$@" 2>&1)
+  code=$?
+  if [ "$code" -ne "$want" ] || ! grep -qi -- "$pattern" <<<"$out"; then
+    echo "FAIL: '$*' gave exit $code (want $want), output lacks '$pattern':"
+    echo "$out" | head -5
+    fail=1
+  else
+    echo "ok: $* -> $code"
+  fi
+}
+
+expect 0 "Usage" -- "$prog" -h
+expect 1 "cannot read" -- "$prog" "$tmp/missing.pcd" "$tmp/out.ply"
+expect 2 "-k" -- "$prog" "$data/bun0.pcd" "$tmp/out.ply" -k 2
+expect 2 "theta" -- "$prog" "$data/bun0.pcd" "$tmp/out.ply" -theta 95
+expect 2 "" -- "$prog" "$data/bun0.pcd"
+expect 2 "" -- "$prog" "$data/bun0.pcd" "$tmp/out.stl"
+
+# A cloud without an x field, and an empty one.
+printf 'VERSION .7\nFIELDS a y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n' > "$tmp/nox.pcd"
+expect 1 "x" -- "$prog" "$tmp/nox.pcd" "$tmp/out.ply"
+printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n' > "$tmp/empty.pcd"
+expect 1 "" -- "$prog" "$tmp/empty.pcd" "$tmp/out.ply"
+
+# A real run: every output format, and a JSON report that parses and adds up.
+for ext in ply obj vtk; do
+  expect 0 "Triangles" -- "$prog" "$data/bun0.pcd" "$tmp/bun0.$ext" -q
+  [ -s "$tmp/bun0.$ext" ] || { echo "FAIL: no $ext written"; fail=1; }
+done
+if ! "$prog" "$data/bun0.pcd" "$tmp/bun0.ply" -q -json | python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+assert r["triangles"] > 600, r["triangles"]
+assert 0 < r["points_used"] <= r["points_usable"] <= r["points_total"] == 397, r
+assert r["components"] >= 1 and not r["cancelled"], r
+print("ok: json report", r["triangles"], "triangles")'; then
+  fail=1
+fi
+[ "$fail" -eq 0 ] && echo "cli: all checks passed"
+exit "$fail"

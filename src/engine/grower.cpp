@@ -96,9 +96,10 @@ void Grower::run() {
     if (callbacks_.observer) callbacks_.observer->seed(component, seed);
     drain();
     // Only this component's edges: retrying every earlier one per component is quadratic.
-    retryBoundaries(boundary_edges_);
-    settled_.insert(settled_.end(), boundary_edges_.begin(), boundary_edges_.end());
-    boundary_edges_.clear();
+    std::vector<int> mine;
+    mine.swap(boundary_edges_);
+    retryBoundaries(mine);
+    settled_.insert(settled_.end(), mine.begin(), mine.end());
     if (callbacks_.observer) callbacks_.observer->componentDone(component);
   }
   // Once everything is seeded, fronts of different components may meet and zip.

@@ -67,6 +67,7 @@ void MeshState::unlinkEdge(int e) {
     *link = edges_[e].next[side];
   }
   edges_[e].v[0] = edges_[e].v[1] = -1;
+  edges_[e].status = EdgeStatus::Inner; // never again a front edge to retry
 }
 
 bool MeshState::removable(int t) const {

@@ -22,31 +22,42 @@ bool Grower::alongSurface(int a, int b, int c) const {
 
 namespace {
 
-// Corner of triangle (v, a, b) at v as an angular interval in the plane with basis (u, w).
+// Corner of triangle (v, a, b) at v, its two rays projected into the tangent plane (u, w).
 struct Corner {
-  double start, width;
+  Eigen::Vector2d first, second;
 };
 
-bool cornerOf(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-              const Eigen::Vector3d& n, const Eigen::Vector3d& u, const Eigen::Vector3d& w,
-              Corner& c) {
-  const Eigen::Vector3d da = a - v, db = b - v;
-  const double aa = std::atan2(da.dot(w), da.dot(u)), ab = std::atan2(db.dot(w), db.dot(u));
-  if (da.cross(db).dot(n) <= 0) return false; // winds the other way round the tangent plane
-  c.start = aa;
-  c.width = std::remainder(ab - aa, 2 * M_PI);
-  if (c.width < 0) c.width += 2 * M_PI;
-  return true;
+double cross2(const Eigen::Vector2d& x, const Eigen::Vector2d& y) {
+  return x.x() * y.y() - x.y() * y.x();
 }
 
+// False when the corner winds the other way round the tangent plane than the new triangle.
+bool cornerOf(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+              const Eigen::Vector3d& u, const Eigen::Vector3d& w, Corner& c) {
+  const Eigen::Vector3d da = a - v, db = b - v;
+  c.first = {da.dot(u), da.dot(w)};
+  c.second = {db.dot(u), db.dot(w)};
+  return cross2(c.first, c.second) > 0;
+}
+
+// Sines below this count as parallel rays: corners sharing an edge only touch.
+constexpr double kSlack = 1e-9;
+
+bool strictlyInside(const Eigen::Vector2d& d, const Corner& c) {
+  const double scale = d.norm();
+  return cross2(c.first, d) > kSlack * c.first.norm() * scale &&
+         cross2(d, c.second) > kSlack * c.second.norm() * scale;
+}
+
+bool sameRay(const Eigen::Vector2d& x, const Eigen::Vector2d& y) {
+  return std::abs(cross2(x, y)) <= kSlack * x.norm() * y.norm() && x.dot(y) > 0;
+}
+
+// Two convex corners at the same apex overlap with positive area exactly when a ray of one lies
+// strictly inside the other, or both start (or both end) on the same ray.
 bool cornersOverlap(const Corner& x, const Corner& y) {
-  // Shared edges make corners touch; only a positive overlap counts.
-  constexpr double kSlack = 1e-9;
-  const auto ahead = [](double from, double to) {
-    const double d = std::remainder(to - from, 2 * M_PI);
-    return d < 0 ? d + 2 * M_PI : d;
-  };
-  return ahead(x.start, y.start) < x.width - kSlack || ahead(y.start, x.start) < y.width - kSlack;
+  return strictlyInside(y.first, x) || strictlyInside(y.second, x) || strictlyInside(x.first, y) ||
+         strictlyInside(x.second, y) || sameRay(x.first, y.first) || sameRay(x.second, y.second);
 }
 
 } // namespace
@@ -65,7 +76,7 @@ bool Grower::fansStayFlat(int a, int b, int c) const {
     if (n.dot(nt) < 0) n = -n;
     const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
     Corner mine, other;
-    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], n, u, w, mine)) return false;
+    if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], u, w, mine)) return false;
     bool ok = true;
     mesh_.forEachEdge(v, [&](int e, int) {
       for (int side = 0; side < 2 && ok; ++side) {
@@ -74,7 +85,7 @@ bool Grower::fansStayFlat(int a, int b, int c) const {
         const Triangle& o = mesh_.triangles()[id];
         const int k = o[0] == v ? 0 : (o[1] == v ? 1 : 2);
         // Each triangle is met once per incident edge; testing it twice is harmless.
-        if (!cornerOf(pos_[v], pos_[o[(k + 1) % 3]], pos_[o[(k + 2) % 3]], n, u, w, other) ||
+        if (!cornerOf(pos_[v], pos_[o[(k + 1) % 3]], pos_[o[(k + 2) % 3]], u, w, other) ||
             cornersOverlap(mine, other))
           ok = false;
       }

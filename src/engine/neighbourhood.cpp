@@ -27,19 +27,26 @@ bool finite(const Eigen::Vector3d& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
-// Sorted, de-duplicated neighbour entries of p among the usable points; ties broken by index so
-// that the result never depends on the search structure's order.
-void collect(const EngineInput& in, const std::vector<char>& usable, int p,
-             std::vector<Entry>& out) {
+// Calls f(squared distance, index) for every usable point in p's given list (unsorted, possibly
+// repeated).
+template <class F>
+void forEachListed(const EngineInput& in, const std::vector<char>& usable, int p, F&& f) {
   const auto& pts = *in.points;
   const int n = static_cast<int>(pts.size());
-  out.clear();
   const int* list = in.neighbours->data() + static_cast<std::size_t>(p) * in.stride;
   for (int e = 0; e < in.stride; ++e) {
     const int q = list[e];
     if (q < 0 || q >= n || q == p || !usable[q]) continue;
-    out.push_back({(pts[q] - pts[p]).squaredNorm(), q});
+    f((pts[q] - pts[p]).squaredNorm(), q);
   }
+}
+
+// Sorted, de-duplicated neighbour entries of p among the usable points; ties broken by index so
+// that the result never depends on the search structure's order.
+void collect(const EngineInput& in, const std::vector<char>& usable, int p,
+             std::vector<Entry>& out) {
+  out.clear();
+  forEachListed(in, usable, p, [&](double d2, int q) { out.push_back({d2, q}); });
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end(),
                         [](const Entry& a, const Entry& b) { return a.index == b.index; }),
@@ -48,16 +55,14 @@ void collect(const EngineInput& in, const std::vector<char>& usable, int p,
 
 double medianNearestDistance(const EngineInput& in, const std::vector<char>& usable) {
   std::vector<double> d;
-  std::vector<Entry> entries;
   const int n = static_cast<int>(in.points->size());
   for (int p = 0; p < n; ++p) {
     if (!usable[p]) continue;
-    collect(in, usable, p, entries);
-    for (const Entry& e : entries)
-      if (e.d2 > 0) {
-        d.push_back(std::sqrt(e.d2));
-        break;
-      }
+    double nearest = std::numeric_limits<double>::infinity();
+    forEachListed(in, usable, p, [&](double d2, int) {
+      if (d2 > 0 && d2 < nearest) nearest = d2;
+    });
+    if (nearest < std::numeric_limits<double>::infinity()) d.push_back(std::sqrt(nearest));
   }
   if (d.empty()) return 0;
   auto mid = d.begin() + d.size() / 2;
@@ -99,17 +104,14 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
 
   // Lower index wins, so the choice of the surviving copy is deterministic.
   const double dup2 = std::pow(kDuplicateRelativeDistance * out.spacing, 2);
-  std::vector<Entry> entries;
   for (int p = 0; p < n; ++p) {
     if (!out.usable[p]) continue;
-    collect(in, out.usable, p, entries);
-    for (const Entry& e : entries) {
-      if (e.d2 > dup2) break;
-      if (e.index < p) {
-        out.usable[p] = 0;
-        ++out.duplicates;
-        break;
-      }
+    bool copy = false;
+    forEachListed(in, out.usable, p,
+                  [&](double d2, int q) { copy = copy || (d2 <= dup2 && q < p); });
+    if (copy) {
+      out.usable[p] = 0;
+      ++out.duplicates;
     }
   }
 
@@ -142,6 +144,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   out.k = k;
   out.knn.assign(static_cast<std::size_t>(n) * k, -1);
   out.knn_count.assign(n, 0);
+  std::vector<Entry> entries;
   for (int p = 0; p < n; ++p) {
     if (!out.usable[p]) continue;
     collect(in, out.usable, p, entries);

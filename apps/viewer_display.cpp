@@ -67,8 +67,8 @@ std::string PrivateXServer::start(int width, int height, double timeout_seconds)
   const std::string fd_text = std::to_string(fds[1]);
   const std::string screen =
       std::to_string(std::max(width, 1280)) + "x" + std::to_string(std::max(height, 1024)) + "x24";
-  std::vector<std::string> args = {"Xvfb",     "-displayfd", fd_text,      "-screen",
-                                   "0",        screen,       "-nolisten",  "tcp",
+  std::vector<std::string> args = {"Xvfb",     "-displayfd", fd_text,     "-screen",
+                                   "0",        screen,       "-nolisten", "tcp",
                                    "-noreset", "+extension", "GLX"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

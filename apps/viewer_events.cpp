@@ -243,6 +243,28 @@ BoundaryLoops boundaryLoops(const std::vector<Tri>& triangles) {
   return out;
 }
 
+std::vector<Tri> finalMesh(const Recording& recording, std::size_t point_count) {
+  Replay r(recording, point_count);
+  r.applyAll();
+  std::vector<Tri> out;
+  out.reserve(r.triangles());
+  for (std::size_t n = 0; n < recording.triangles.size(); ++n)
+    if (r.alive(n)) out.push_back(recording.triangles[n].tri);
+  return out;
+}
+
+std::string describeEdge(const Event& e) {
+  std::string s = "edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) + ": " +
+                  std::to_string(e.ranked) + (e.ranked == 1 ? " candidate" : " candidates");
+  if (e.stored < e.ranked) s += " (best " + std::to_string(e.stored) + " shown)";
+  if (e.value >= 0)
+    s +=
+        ", took #" + std::to_string(e.chosen_rank + 1) + " (point " + std::to_string(e.value) + ")";
+  else
+    s += ", none fits: boundary edge";
+  return s;
+}
+
 // --- replay -------------------------------------------------------------------------------------
 
 std::uint64_t Replay::key(int a, int b) {

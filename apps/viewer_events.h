@@ -12,6 +12,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -47,7 +48,7 @@ struct TriangleInfo {
 
 struct Recording {
   std::vector<Event> events;
-  std::vector<int> candidates; ///< ranked candidates of the Edge events, back to back
+  std::vector<int> candidates;         ///< ranked candidates of the Edge events, back to back
   std::vector<TriangleInfo> triangles; ///< one per Triangle event, in event order (finish())
   std::size_t removed = 0;             ///< Removed events
   int components = 0;                  ///< Seed events (or components of a file mesh)
@@ -69,8 +70,7 @@ public:
   void edge(int from, int to, const std::vector<int>& ranked, int chosen) override;
   void boundary(int from, int to) override;
   void componentDone(int component) override;
-  // Deliberately without `override`: older GrowthObserver versions lack this event.
-  virtual void removed(const std::array<int, 3>& triangle);
+  void removed(const std::array<int, 3>& triangle) override;
 
 private:
   Recording& out_;
@@ -155,6 +155,12 @@ private:
   std::unordered_set<std::uint64_t> boundary_;
   std::vector<std::size_t> removals_;
 };
+
+/// The triangles present once every event is applied, in event order.
+std::vector<Tri> finalMesh(const Recording& recording, std::size_t point_count);
+
+/// One line on an Edge event: its candidates and which one was taken, if any.
+std::string describeEdge(const Event& edge);
 
 /// Smallest corner angle of a triangle in degrees (0 for degenerate ones).
 float minAngleDegrees(const std::array<float, 3>& a, const std::array<float, 3>& b,

@@ -1,28 +1,17 @@
 #include "viewer_scene.h"
 
-#include <pcl/visualization/interactor_style.h>
+#include "viewer_vtk.h"
+
 #include <pcl/visualization/pcl_visualizer.h>
 
-#include <vtkActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
-#include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCommand.h>
-#include <vtkFloatArray.h>
-#include <vtkLookupTable.h>
-#include <vtkObjectFactory.h>
 #include <vtkPNGWriter.h>
-#include <vtkPoints.h>
-#include <vtkPolyData.h>
-#include <vtkPolyDataMapper.h>
-#include <vtkProperty.h>
-#include <vtkRenderer.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkScalarBarActor.h>
-#include <vtkSmartPointer.h>
-#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
@@ -43,79 +32,7 @@ const char* colouringName(Colouring c) {
   }
 }
 
-namespace {
-
-template <typename T> vtkSmartPointer<T> make() {
-  return vtkSmartPointer<T>::New();
-}
-
-/// PCL's interactor style with the viewer's keys taken out before PCL sees them.
-class KeyStyle : public pcl::visualization::PCLVisualizerInteractorStyle {
-public:
-  static KeyStyle* New();
-  vtkTypeMacro(KeyStyle, pcl::visualization::PCLVisualizerInteractorStyle);
-
-  std::function<bool(const std::string&, bool)> key;
-
-  void OnKeyDown() override {
-    const std::string sym = ours();
-    if (!sym.empty()) {
-      key(sym, true);
-      return;
-    }
-    Superclass::OnKeyDown();
-  }
-  void OnChar() override {
-    if (ours().empty()) Superclass::OnChar();
-  }
-
-private:
-  /// The key's symbol when the viewer handles it (never with Ctrl or Alt: PCL's camera keys).
-  std::string ours() const {
-    if (!key || !Interactor || Interactor->GetControlKey() || Interactor->GetAltKey()) return {};
-    const char* s = Interactor->GetKeySym();
-    const std::string sym = s ? s : "";
-    return key(sym, false) ? sym : std::string();
-  }
-};
-vtkStandardNewMacro(KeyStyle);
-
-// Categorical colours for components (Tableau 10 and two more).
-constexpr int kPalette = 12;
-constexpr unsigned char kPaletteRGB[kPalette][3] = {
-    {31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},   {148, 103, 189}, {140, 86, 75},
-    {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}, {174, 199, 232}, {255, 187, 120}};
-
-struct Layer {
-  vtkSmartPointer<vtkPolyData> data = make<vtkPolyData>();
-  vtkSmartPointer<vtkPolyDataMapper> mapper = make<vtkPolyDataMapper>();
-  vtkSmartPointer<vtkActor> actor = make<vtkActor>();
-
-  void init(vtkPoints* points, vtkRenderer* ren, const double rgb[3], double width) {
-    data->SetPoints(points);
-    mapper->SetInputData(data);
-    mapper->ScalarVisibilityOff();
-    actor->SetMapper(mapper);
-    actor->GetProperty()->SetColor(rgb[0], rgb[1], rgb[2]);
-    actor->GetProperty()->SetLineWidth(static_cast<float>(width));
-    actor->GetProperty()->SetPointSize(static_cast<float>(width));
-    actor->GetProperty()->LightingOff();
-    ren->AddActor(actor);
-  }
-  void show(bool on) { actor->SetVisibility(on ? 1 : 0); }
-};
-
-vtkSmartPointer<vtkTextActor> textActor(vtkRenderer* ren, int size) {
-  auto t = make<vtkTextActor>();
-  t->GetTextProperty()->SetFontSize(size);
-  t->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
-  t->GetTextProperty()->SetFontFamilyToCourier();
-  t->GetTextProperty()->ShadowOn();
-  ren->AddActor2D(t);
-  return t;
-}
-
-} // namespace
+using namespace vtk_parts;
 
 struct Scene::Impl {
   Impl(const std::vector<std::array<float, 3>>& p, const Recording& r, const SceneOptions& o)
@@ -129,18 +46,16 @@ struct Scene::Impl {
 
   vtkSmartPointer<vtkRenderWindow> win = make<vtkRenderWindow>();
   vtkSmartPointer<vtkRenderer> ren = make<vtkRenderer>();
+  /// Layer on top, same camera: the step's edge and candidates stay visible behind the mesh.
+  vtkSmartPointer<vtkRenderer> overlay = make<vtkRenderer>();
   vtkSmartPointer<KeyStyle> style = make<KeyStyle>();
   std::unique_ptr<pcl::visualization::PCLVisualizer> viewer;
   vtkSmartPointer<vtkPoints> points = make<vtkPoints>();
 
-  // The mesh: one cell per Triangle event, so cell n is triangle number n.
-  vtkSmartPointer<vtkPolyData> mesh = make<vtkPolyData>();
-  vtkSmartPointer<vtkCellArray> polys = make<vtkCellArray>();
-  vtkSmartPointer<vtkFloatArray> order = make<vtkFloatArray>();
-  vtkSmartPointer<vtkFloatArray> component = make<vtkFloatArray>();
-  vtkSmartPointer<vtkFloatArray> quality = make<vtkFloatArray>();
-  vtkSmartPointer<vtkPolyDataMapper> mesh_mapper = make<vtkPolyDataMapper>();
-  vtkSmartPointer<vtkActor> mesh_actor = make<vtkActor>();
+  // The mesh: one cell per Triangle event, so triangle number n is cell n % kChunk of chunk
+  // n / kChunk; removed triangles become degenerate cells.
+  std::vector<std::unique_ptr<Chunk>> chunks;
+  vtkSmartPointer<vtkProperty> mesh_property = make<vtkProperty>();
   std::size_t synced = 0;
 
   Layer cloud, front, boundary, seeds, loops, edge, candidates;
@@ -157,12 +72,15 @@ struct Scene::Impl {
   vtkSmartPointer<vtkScalarBarActor> bar = make<vtkScalarBarActor>();
   vtkSmartPointer<vtkTextActor> status, step, help, note;
 
-  std::function<void()> tick;
+  std::function<bool()> tick;
   int timer_id = -1;
 
   void build();
   void setupCamera();
   void applyColouring();
+  Chunk& chunk(std::size_t index);
+  const char* current_array = "order";
+  vtkLookupTable* current_lut = nullptr;
   void rebuildPoints(const Replay& r);
   void syncStep(const Replay& r, bool show);
   static void onTimer(vtkObject*, unsigned long, void* client, void* call);
@@ -176,6 +94,11 @@ void Scene::Impl::build() {
   viewer.reset(new pcl::visualization::PCLVisualizer(argc, argv, ren, win, opt.title, style,
                                                      !opt.offscreen));
   viewer->setShowFPS(false);
+  win->SetNumberOfLayers(2);
+  overlay->SetLayer(1);
+  overlay->InteractiveOff();
+  overlay->SetActiveCamera(ren->GetActiveCamera());
+  win->AddRenderer(overlay);
   viewer->setSize(opt.width, opt.height);
   ren->SetBackground(0.06, 0.07, 0.09);
   ren->SetBackground2(0.24, 0.26, 0.31);
@@ -196,36 +119,21 @@ void Scene::Impl::build() {
     points->SetPoint(static_cast<vtkIdType>(i), finite ? p.data() : park.data());
   }
 
-  // --- mesh
-  mesh->SetPoints(points);
-  mesh->SetPolys(polys);
-  order->SetName("order");
-  component->SetName("component");
-  quality->SetName("quality");
-  mesh->GetCellData()->AddArray(order);
-  mesh->GetCellData()->AddArray(component);
-  mesh->GetCellData()->AddArray(quality);
-  mesh_mapper->SetInputData(mesh);
-  mesh_mapper->SetScalarModeToUseCellFieldData();
-  mesh_mapper->ScalarVisibilityOn();
-  mesh_mapper->SetResolveCoincidentTopologyToPolygonOffset(); // lines stay on top
-  mesh_actor->SetMapper(mesh_mapper);
-  auto* mp = mesh_actor->GetProperty();
+  // --- mesh (its chunks are made as the triangles come)
+  vtkProperty* mp = mesh_property;
   mp->SetInterpolationToFlat();
   mp->SetAmbient(0.2);
   mp->SetDiffuse(0.8);
   mp->SetSpecular(0.1);
   mp->SetEdgeColor(0.1, 0.1, 0.1);
   mp->SetEdgeVisibility(opt.edges ? 1 : 0);
-  ren->AddActor(mesh_actor);
 
   const std::size_t triangles = std::max<std::size_t>(rec.triangles.size(), 2);
-  lut_order->SetHueRange(0.667, 0.0);
+  // Cool to warm (blue, grey, red) keeps clear of the overlays' yellow, magenta and cyan.
+  coolToWarm(lut_order, false);
   lut_order->SetTableRange(0.0, static_cast<double>(triangles - 1));
-  lut_order->Build();
-  lut_quality->SetHueRange(0.0, 0.36);
+  coolToWarm(lut_quality, true); // red: sliver, blue: equilateral
   lut_quality->SetTableRange(0.0, 60.0);
-  lut_quality->Build();
   lut_component->IndexedLookupOn();
   lut_component->SetNumberOfTableValues(kPalette);
   const int shown = std::max(1, std::min(kPalette, rec.components));
@@ -236,18 +144,18 @@ void Scene::Impl::build() {
   }
 
   // --- overlays
-  const double grey[3] = {0.75, 0.75, 0.78}, yellow[3] = {1.0, 0.85, 0.1},
-               magenta[3] = {1.0, 0.2, 0.75}, white[3] = {1.0, 1.0, 1.0},
-               cyan[3] = {0.1, 0.95, 1.0};
-  const double scale = std::max(1.0, opt.height / 768.0);
+  const double grey[3] = {0.75, 0.75, 0.78}, yellow[3] = {1.0, 0.9, 0.0},
+               magenta[3] = {1.0, 0.1, 0.9}, white[3] = {1.0, 1.0, 1.0}, cyan[3] = {0.0, 1.0, 1.0};
+  const double scale = std::max(0.6, std::min(opt.width / 1024.0, opt.height / 768.0));
   cloud.init(points, ren, grey, 2.0 * scale);
   front.init(points, ren, yellow, 2.5 * scale);
   boundary.init(points, ren, magenta, 2.5 * scale);
   seeds.init(points, ren, white, 3.0 * scale);
   loops.init(points, ren, magenta, 3.5 * scale);
-  edge.init(points, ren, cyan, 5.0 * scale);
-  candidates.init(points, ren, white, 12.0 * scale);
-  for (Layer* l : {&loops, &edge}) l->actor->GetProperty()->RenderLinesAsTubesOn();
+  edge.init(points, overlay, cyan, 5.0 * scale);
+  candidates.init(points, overlay, white, 12.0 * scale);
+  for (Layer* l : {&front, &boundary, &loops, &edge, &seeds})
+    l->actor->GetProperty()->RenderLinesAsTubesOn();
   candidates.actor->GetProperty()->RenderPointsAsSpheresOn();
   candidates.actor->GetProperty()->LightingOn();
   candidate_rgb->SetNumberOfComponents(3);
@@ -260,7 +168,7 @@ void Scene::Impl::build() {
   for (std::size_t i = 0; i < rec.events.size(); ++i)
     if (rec.events[i].type == EventType::Seed) seed_events.emplace_back(i, rec.events[i].tri);
 
-  const int font = static_cast<int>(std::lround(14 * scale));
+  const int font = std::max(8, static_cast<int>(std::lround(14 * scale)));
   status = textActor(ren, font);
   status->SetPosition(8, 8);
   step = textActor(ren, font);
@@ -281,6 +189,7 @@ void Scene::Impl::build() {
   note->SetInput(opt.legend_note.c_str());
 
   bar->SetNumberOfLabels(5);
+  bar->SetLabelFormat("%.0f");
   bar->SetMaximumWidthInPixels(static_cast<int>(110 * scale));
   bar->SetPosition(0.88, 0.12);
   bar->SetWidth(0.11);
@@ -288,6 +197,8 @@ void Scene::Impl::build() {
   bar->GetLabelTextProperty()->SetFontSize(font);
   bar->GetTitleTextProperty()->SetFontSize(font);
   bar->SetUnconstrainedFontSize(true);
+  bar->SetVerticalTitleSeparation(font / 2);
+  bar->SetTextPad(4);
   ren->AddActor2D(bar);
 
   colouring = opt.colouring;
@@ -301,7 +212,8 @@ void Scene::Impl::setupCamera() {
   const double centre[3] = {(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2};
   double d[3] = {opt.view[0], opt.view[1], opt.view[2]};
   const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  if (!(len > 0)) d[0] = d[1] = 0, d[2] = 1;
+  if (!(len > 0))
+    d[0] = d[1] = 0, d[2] = 1;
   else
     for (double& x : d) x /= len;
   vtkCamera* cam = ren->GetActiveCamera();
@@ -320,23 +232,37 @@ void Scene::Impl::setupCamera() {
 void Scene::Impl::applyColouring() {
   vtkLookupTable* lut = lut_order;
   const char* array = "order";
-  std::string title = opt.legend_note.empty() ? "growth\norder" : "face\norder";
+  std::string title = opt.from_file ? "face order" : "growth order";
   if (colouring == Colouring::Component) {
     lut = lut_component;
     array = "component";
-    title = rec.components > kPalette ? "component\n(id mod 12)" : "component";
+    title = rec.components > kPalette ? "component (mod 12)" : "component";
   } else if (colouring == Colouring::Quality) {
     lut = lut_quality;
     array = "quality";
-    title = "min angle\n[deg]";
+    title = "min angle (deg)";
   }
-  mesh_mapper->SelectColorArray(array);
-  mesh_mapper->SetLookupTable(lut);
-  mesh_mapper->UseLookupTableScalarRangeOn();
+  for (auto& c : chunks) {
+    c->mapper->SelectColorArray(array);
+    c->mapper->SetLookupTable(lut);
+  }
+  current_array = array;
+  current_lut = lut;
   bar->SetLookupTable(lut);
   bar->SetTitle(title.c_str());
   bar->SetNumberOfLabels(colouring == Colouring::Quality ? 7 : 5);
-  mesh_mapper->Modified();
+  // Categories get a short bar, one swatch each.
+  const int swatches = std::max(1, std::min(kPalette, rec.components));
+  bar->SetHeight(colouring == Colouring::Component ? std::min(0.7, 0.08 * swatches) : 0.7);
+}
+
+Chunk& Scene::Impl::chunk(std::size_t index) {
+  while (chunks.size() <= index) {
+    chunks.emplace_back(new Chunk(points, mesh_property, ren));
+    chunks.back()->mapper->SelectColorArray(current_array);
+    chunks.back()->mapper->SetLookupTable(current_lut);
+  }
+  return *chunks[index];
 }
 
 void Scene::Impl::rebuildPoints(const Replay& r) {
@@ -357,7 +283,7 @@ void Scene::Impl::rebuildPoints(const Replay& r) {
   points_dirty = false;
 }
 
-void setLines(Layer& layer, const std::unordered_set<std::uint64_t>& edges) {
+static void setLines(Layer& layer, const std::unordered_set<std::uint64_t>& edges) {
   auto cells = make<vtkCellArray>();
   cells->AllocateEstimate(static_cast<vtkIdType>(edges.size()), 2);
   for (const std::uint64_t k : edges) {
@@ -387,9 +313,15 @@ void Scene::Impl::syncStep(const Replay& r, bool show) {
     const int rank = static_cast<int>(c);
     const bool chosen = id == e.value;
     const bool rejected = e.chosen_rank < 0 || (!chosen && rank < e.chosen_rank);
-    const unsigned char rgb[3] = {static_cast<unsigned char>(chosen ? 40 : rejected ? 235 : 150),
-                                  static_cast<unsigned char>(chosen ? 230 : rejected ? 50 : 150),
-                                  static_cast<unsigned char>(chosen ? 60 : rejected ? 50 : 150)};
+    const unsigned char rgb[3] = {static_cast<unsigned char>(chosen     ? 40
+                                                             : rejected ? 235
+                                                                        : 150),
+                                  static_cast<unsigned char>(chosen     ? 230
+                                                             : rejected ? 50
+                                                                        : 150),
+                                  static_cast<unsigned char>(chosen     ? 60
+                                                             : rejected ? 50
+                                                                        : 150)};
     candidate_rgb->InsertNextTypedTuple(rgb);
   }
   candidates.data->SetVerts(verts);
@@ -399,8 +331,8 @@ void Scene::Impl::syncStep(const Replay& r, bool show) {
 void Scene::Impl::onTimer(vtkObject*, unsigned long, void* client, void* call) {
   auto* self = static_cast<Impl*>(client);
   if (!call || *static_cast<int*>(call) != self->timer_id) return;
-  if (self->tick) self->tick();
-  self->win->Render();
+  // Idle (paused, nothing pressed): no frame, so a paused viewer costs no CPU.
+  if (self->tick && self->tick()) self->win->Render();
 }
 
 // --- Scene --------------------------------------------------------------------------------------
@@ -415,49 +347,42 @@ Scene::~Scene() = default;
 
 void Scene::restart() {
   Impl& s = *impl_;
-  s.polys->Reset();
-  s.order->Reset();
-  s.component->Reset();
-  s.quality->Reset();
+  for (auto& c : s.chunks) {
+    c->clear();
+    c->upload();
+  }
   s.synced = 0;
   s.seeds_drawn = static_cast<std::size_t>(-1);
   s.loops_valid = false;
   s.points_dirty = true;
-  s.mesh->Modified();
 }
 
 void Scene::sync(Replay& r, bool show_step) {
   Impl& s = *impl_;
   const std::size_t upto = r.triangleEvents();
   if (upto < s.synced) restart();
-  bool changed = false;
   for (std::size_t n = s.synced; n < upto; ++n) {
     const TriangleInfo& info = s.rec.triangles[n];
     vtkIdType ids[3] = {0, 0, 0};
     if (r.alive(n))
       for (int k = 0; k < 3; ++k) ids[k] = info.tri[k];
-    s.polys->InsertNextCell(3, ids);
-    s.order->InsertNextValue(static_cast<float>(n));
-    s.component->InsertNextValue(static_cast<float>(info.component % kPalette));
-    s.quality->InsertNextValue(info.min_angle);
-    changed = true;
+    Chunk& c = s.chunk(n / kChunk);
+    c.polys->InsertNextCell(3, ids);
+    c.order->InsertNextValue(static_cast<float>(n));
+    c.component->InsertNextValue(static_cast<float>(info.component % kPalette));
+    c.quality->InsertNextValue(info.min_angle);
+    c.dirty = true;
   }
   for (const std::size_t n : r.takeRemovals())
     if (n < s.synced) {
       // A removed triangle becomes a degenerate cell, so cell ids stay triangle numbers.
       const vtkIdType ids[3] = {0, 0, 0};
-      s.polys->ReplaceCellAtId(static_cast<vtkIdType>(n), 3, ids);
-      changed = true;
+      Chunk& c = s.chunk(n / kChunk);
+      c.polys->ReplaceCellAtId(static_cast<vtkIdType>(n % kChunk), 3, ids);
+      c.dirty = true;
     }
   s.synced = upto;
-  if (changed) {
-    s.polys->Modified();
-    s.order->Modified();
-    s.component->Modified();
-    s.quality->Modified();
-    s.mesh->DeleteCells(); // drop cell links built for the old cells, if any
-    s.mesh->Modified();
-  }
+  for (auto& c : s.chunks) c->upload();
 
   if (r.points_changed) s.points_dirty = true;
   r.points_changed = false;
@@ -530,7 +455,7 @@ bool Scene::toggleFront() {
 
 bool Scene::toggleEdges() {
   impl_->opt.edges = !impl_->opt.edges;
-  impl_->mesh_actor->GetProperty()->SetEdgeVisibility(impl_->opt.edges ? 1 : 0);
+  impl_->mesh_property->SetEdgeVisibility(impl_->opt.edges ? 1 : 0);
   return impl_->opt.edges;
 }
 
@@ -538,6 +463,10 @@ bool Scene::toggleHelp() {
   impl_->help_visible = !impl_->help_visible;
   impl_->help->SetVisibility(impl_->help_visible ? 1 : 0);
   return impl_->help_visible;
+}
+
+void Scene::resetView() {
+  impl_->setupCamera();
 }
 
 void Scene::setStatus(const std::string& text) {
@@ -559,6 +488,7 @@ std::string Scene::writePNG(const std::string& path) {
   grab->SetInput(s.win);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
+  grab->ShouldRerenderOff(); // just rendered: one frame per image is enough
   grab->Update();
   auto writer = make<vtkPNGWriter>();
   writer->SetFileName(path.c_str());
@@ -568,7 +498,7 @@ std::string Scene::writePNG(const std::string& path) {
   return {};
 }
 
-void Scene::run(int period_ms, std::function<void()> tick,
+void Scene::run(int period_ms, std::function<bool()> tick,
                 std::function<bool(const std::string&, bool)> key) {
   Impl& s = *impl_;
   vtkRenderWindowInteractor* iren = s.win->GetInteractor();

@@ -28,11 +28,12 @@ struct SceneOptions {
   Colouring colouring = Colouring::Order;
   PointsMode points = PointsMode::Unused;
   bool front = true;
-  bool edges = false; ///< draw triangle edges
+  bool edges = false;                          ///< draw triangle edges
   std::array<double, 3> view{{0.0, 0.0, 1.0}}; ///< from the centre towards the camera
   std::string title = "pcl_ipd_viewer";
-  std::string help; ///< the help overlay's text (key h)
-  std::string legend_note; ///< shown under the legend, e.g. "mesh read from file"
+  std::string help;        ///< the help overlay's text (key h)
+  std::string legend_note; ///< shown top right, e.g. the input file
+  bool from_file = false;  ///< a mesh read from a file: "order" is the face order
 };
 
 class Scene {
@@ -56,6 +57,7 @@ public:
   bool toggleFront();
   bool toggleEdges();
   bool toggleHelp();
+  void resetView();
   void setStatus(const std::string& text);
   void setStepText(const std::string& text);
 
@@ -63,10 +65,11 @@ public:
   /// Renders and writes the window to a PNG file; empty string on success, else why not.
   std::string writePNG(const std::string& path);
 
-  /// Interactive loop: `tick` runs every period_ms on the GUI thread; `key(keysym, act)` is
+  /// Interactive loop: `tick` runs every period_ms on the GUI thread and says whether to draw a
+  /// new frame; `key(keysym, act)` is
   /// asked for every key press: it returns whether the viewer handles that key (then PCL's own
   /// binding is skipped) and acts on it only when `act` is true. Returns when the window closes.
-  void run(int period_ms, std::function<void()> tick,
+  void run(int period_ms, std::function<bool()> tick,
            std::function<bool(const std::string& keysym, bool act)> key);
   /// Sends a key press through the interactor as if typed (scripted demos and tests).
   void injectKey(const std::string& keysym);

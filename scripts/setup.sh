@@ -5,7 +5,8 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libpcl-dev pcl-tools        # PCL 1.13 with Eigen, FLANN, Boost and VTK 9
-  libgtest-dev                # tests
+  libgtest-dev python3        # tests (python3: the CLI and viewer checks)
+  xvfb xauth                  # pcl_ipd_viewer without a display (--offscreen) and its tests
 )
 
 missing=()

@@ -47,3 +47,8 @@ if(TARGET pcl_ipd_reconstruct)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:pcl_ipd_reconstruct>
             ${PCL_IPD_TEST_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
 endif()
+
+# The growth viewer, headless (its own Xvfb) and under xvfb-run.
+if(TARGET pcl_ipd_viewer)
+  add_subdirectory(viewer)
+endif()

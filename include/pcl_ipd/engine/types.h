@@ -77,7 +77,8 @@ using ProgressCallback = std::function<bool(const Progress&)>;
 class GrowthObserver {
 public:
   virtual ~GrowthObserver() = default;
-  /// A new component starts with this seed triangle (already oriented).
+  /// A new component starts with this seed triangle (already oriented); sent right after the
+  /// triangle() event that added it.
   virtual void seed(int /*component*/, const std::array<int, 3>& /*triangle*/) {}
   /// A triangle was added while processing active edge from -> to; seed triangles and closed
   /// holes are reported too (a seed with from = to = -1); with removed() they replay the mesh.

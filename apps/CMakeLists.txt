@@ -6,10 +6,10 @@ include(GNUInstallDirs)
 # cmake/PclIpdDependencies.cmake already made.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
 
-add_library(pcl_ipd_cli_support STATIC cli_support.cpp)
+add_library(pcl_ipd_cli_support STATIC cli_support.cpp cli_options.cpp)
 target_include_directories(pcl_ipd_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(pcl_ipd_cli_support SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
-target_link_libraries(pcl_ipd_cli_support PUBLIC pcl_common PRIVATE pcl_io)
+target_link_libraries(pcl_ipd_cli_support PUBLIC pcl_ipd::pcl_ipd pcl_common PRIVATE pcl_io)
 target_compile_options(pcl_ipd_cli_support PRIVATE ${PCL_IPD_WARNINGS})
 
 add_executable(pcl_ipd_reconstruct pcl_ipd_reconstruct.cpp)

@@ -1,6 +1,7 @@
 /// \file pcl_ipd_reconstruct.cpp
 /// \brief Command-line triangulation of a PCD or PLY point cloud with pcl::ImprovedIPD.
 
+#include "cli_options.h"
 #include "cli_support.h"
 
 #include <pcl_ipd/engine/triangulate.h>
@@ -74,7 +75,6 @@ struct Options {
 };
 
 void printUsage(std::FILE* out, const char* program) {
-  const pcl_ipd::Parameters d;
   std::fprintf(out,
                "Usage: %s input.{pcd,ply} output.{ply,obj,vtk} [options]\n"
                "\n"
@@ -83,27 +83,7 @@ void printUsage(std::FILE* out, const char* program) {
                "A PLY mesh is read for its vertices only.\n"
                "\n"
                "Options:\n"
-               "  -k <int>              nearest neighbours per point, >= 3 (default: %d)\n"
-               "  -theta <deg>          opening angle of influence faces F2/F3, in [0, 90)"
-               " (default: %g)\n"
-               "  -energy literal|half  candidate ranking: eq. (8) or its half-angle variant"
-               " (default: %s)\n"
-               "  -min_angle <deg>      smallest triangle angle ever made, in [0, 60)"
-               " (default: %g)\n"
-               "  -normal_dev <deg>     largest angle between adjacent triangle normals,"
-               " in (0, 180) (default: %g)\n"
-               "  -pref_fold <deg>      sharper folds are tried only after all smoother"
-               " candidates, in (0, 180)\n"
-               "                        (default: %g)\n"
-               "  -surface_dev <deg>    largest angle between a triangle and the plane fitted"
-               " to its\n"
-               "                        vertices' neighbours, in (0, 90], 90: off (default: %g)\n"
-               "  -retry <int>          retry passes over boundary edges, >= 0 (default: %d)\n"
-               "  -max_hole <edges>     close boundary loops of at most this many edges,"
-               " 0: none (default: %d)\n"
-               "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
-               "  -no_normals           ignore input normals when orienting seed triangles"
-               " (default: use them)\n"
+               "%s"
                "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
                " VTK binary)\n"
                "  -json                 print the report as one JSON object on stdout\n"
@@ -113,51 +93,12 @@ void printUsage(std::FILE* out, const char* program) {
                "\n"
                "Exit status: 0 done, 1 input/output error, 2 bad arguments,\n"
                "130 interrupted by Ctrl-C (the partial mesh is still written).\n",
-               program, d.k_nearest, d.theta / kDegree, energyName(d.energy),
-               d.min_triangle_angle / kDegree, d.max_normal_deviation / kDegree,
-               d.preferred_max_fold / kDegree, d.max_surface_deviation / kDegree, d.retry_passes,
-               d.max_hole_edges, d.up.x(), d.up.y(), d.up.z());
+               program, pcl_ipd_cli::reconstructionOptionsHelp().c_str());
 }
 
 // --- argument parsing -------------------------------------------------------------------------
 
-/// Thrown for anything wrong on the command line; main() turns it into exit status 2.
-struct UsageError {
-  std::string message;
-};
-
-int parseInt(const std::string& option, const std::string& text) {
-  errno = 0;
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE || value < std::numeric_limits<int>::min() ||
-      value > std::numeric_limits<int>::max())
-    throw UsageError{option + " expects an integer, got '" + text + "'"};
-  return static_cast<int>(value);
-}
-
-double parseDouble(const std::string& option, const std::string& text) {
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value))
-    throw UsageError{option + " expects a number, got '" + text + "'"};
-  return value;
-}
-
-Eigen::Vector3d parseVector(const std::string& option, const std::string& text) {
-  Eigen::Vector3d v;
-  std::size_t start = 0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t comma = text.find(',', start);
-    if ((i < 2) != (comma != std::string::npos))
-      throw UsageError{option + " expects x,y,z, got '" + text + "'"};
-    v[i] =
-        parseDouble(option, text.substr(start, comma == std::string::npos ? comma : comma - start));
-    start = comma + 1;
-  }
-  return v;
-}
+using pcl_ipd_cli::UsageError;
 
 Options parseArguments(int argc, char** argv) {
   Options o;
@@ -168,49 +109,8 @@ Options parseArguments(int argc, char** argv) {
       if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
       return argv[++i];
     };
-    if (arg == "-k") {
-      o.params.k_nearest = parseInt(arg, value());
-      if (o.params.k_nearest < 3) throw UsageError{"-k must be at least 3"};
-    } else if (arg == "-theta") {
-      const double deg = parseDouble(arg, value());
-      if (!(deg >= 0.0 && deg < 90.0)) throw UsageError{"-theta must be in [0, 90) degrees"};
-      o.params.theta = deg * kDegree;
-    } else if (arg == "-energy") {
-      const std::string mode = value();
-      if (mode == "literal")
-        o.params.energy = pcl_ipd::EnergyMode::Literal;
-      else if (mode == "half")
-        o.params.energy = pcl_ipd::EnergyMode::HalfAngle;
-      else
-        throw UsageError{"-energy expects 'literal' or 'half', got '" + mode + "'"};
-    } else if (arg == "-min_angle") {
-      const double deg = parseDouble(arg, value());
-      if (!(deg >= 0.0 && deg < 60.0)) throw UsageError{"-min_angle must be in [0, 60) degrees"};
-      o.params.min_triangle_angle = deg * kDegree;
-    } else if (arg == "-normal_dev") {
-      const double deg = parseDouble(arg, value());
-      if (!(deg > 0.0 && deg < 180.0)) throw UsageError{"-normal_dev must be in (0, 180) degrees"};
-      o.params.max_normal_deviation = deg * kDegree;
-    } else if (arg == "-pref_fold") {
-      const double deg = parseDouble(arg, value());
-      if (!(deg > 0.0 && deg < 180.0)) throw UsageError{"-pref_fold must be in (0, 180) degrees"};
-      o.params.preferred_max_fold = deg * kDegree;
-    } else if (arg == "-surface_dev") {
-      const double deg = parseDouble(arg, value());
-      if (!(deg > 0.0 && deg <= 90.0)) throw UsageError{"-surface_dev must be in (0, 90] degrees"};
-      o.params.max_surface_deviation = deg * kDegree;
-    } else if (arg == "-retry") {
-      o.params.retry_passes = parseInt(arg, value());
-      if (o.params.retry_passes < 0) throw UsageError{"-retry must not be negative"};
-    } else if (arg == "-max_hole") {
-      o.params.max_hole_edges = parseInt(arg, value());
-      if (o.params.max_hole_edges < 0) throw UsageError{"-max_hole must not be negative"};
-    } else if (arg == "-up") {
-      o.params.up = parseVector(arg, value());
-      if (o.params.up.norm() == 0.0) throw UsageError{"-up must not be the zero vector"};
-    } else if (arg == "-no_normals") {
-      o.params.use_input_normals = false;
-    } else if (arg == "-ascii") {
+    if (pcl_ipd_cli::parseReconstructionOption(arg, arg, value, o.params)) {
+      // shared with pcl_ipd_viewer    } else if (arg == "-ascii") {
       o.ascii = true;
     } else if (arg == "-json") {
       o.json = true;

@@ -14,62 +14,6 @@
 namespace pcl_ipd_viewer {
 namespace {
 
-constexpr double kDegree = M_PI / 180.0;
-
-long long parseInteger(const std::string& option, const std::string& text) {
-  errno = 0;
-  char* end = nullptr;
-  const long long value = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE)
-    throw UsageError{option + " expects an integer, got '" + text + "'"};
-  return value;
-}
-
-int parseInt(const std::string& option, const std::string& text) {
-  const long long v = parseInteger(option, text);
-  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-    throw UsageError{option + " expects an integer, got '" + text + "'"};
-  return static_cast<int>(v);
-}
-
-double parseDouble(const std::string& option, const std::string& text) {
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value))
-    throw UsageError{option + " expects a number, got '" + text + "'"};
-  return value;
-}
-
-std::array<double, 3> parseVector(const std::string& option, const std::string& text) {
-  std::array<double, 3> v{};
-  std::size_t start = 0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t comma = text.find(',', start);
-    if ((i < 2) != (comma != std::string::npos))
-      throw UsageError{option + " expects x,y,z, got '" + text + "'"};
-    v[i] =
-        parseDouble(option, text.substr(start, comma == std::string::npos ? comma : comma - start));
-    start = comma + 1;
-  }
-  if (v[0] == 0 && v[1] == 0 && v[2] == 0)
-    throw UsageError{option + " must not be the zero vector"};
-  return v;
-}
-
-double parseDegrees(const std::string& option, const std::string& text, double lo, bool lo_open,
-                    double hi, bool hi_open) {
-  const double deg = parseDouble(option, text);
-  const bool ok = (lo_open ? deg > lo : deg >= lo) && (hi_open ? deg < hi : deg <= hi);
-  if (!ok) {
-    std::ostringstream range;
-    range << option << " must be in " << (lo_open ? '(' : '[') << lo << ", " << hi
-          << (hi_open ? ')' : ']') << " degrees";
-    throw UsageError{range.str()};
-  }
-  return deg * kDegree;
-}
-
 bool endsWithPng(const std::string& path) {
   if (path.size() < 4) return false;
   std::string ext = path.substr(path.size() - 4);
@@ -78,6 +22,11 @@ bool endsWithPng(const std::string& path) {
 }
 
 } // namespace
+
+using pcl_ipd_cli::parseDouble;
+using pcl_ipd_cli::parseInt;
+using pcl_ipd_cli::parseInteger;
+using pcl_ipd_cli::parseVector;
 
 std::string keyHelp() {
   return "Keys\n"
@@ -99,7 +48,6 @@ std::string keyHelp() {
 }
 
 void printUsage(std::FILE* out, const char* program) {
-  const pcl_ipd::Parameters d;
   std::fprintf(
       out,
       "Usage: %s input.{pcd,ply} [options]\n"
@@ -112,17 +60,7 @@ void printUsage(std::FILE* out, const char* program) {
       "triangulates its vertices instead.\n"
       "\n"
       "Reconstruction (as pcl_ipd_reconstruct):\n"
-      "  -k <int>              nearest neighbours per point, >= 3 (default: %d)\n"
-      "  -theta <deg>          opening angle of influence faces F2/F3, in [0, 90) (default: %g)\n"
-      "  -energy literal|half  candidate ranking (default: literal)\n"
-      "  -min_angle <deg>      smallest triangle angle, in [0, 60) (default: %g)\n"
-      "  -normal_dev <deg>     fold limit between adjacent triangles, in (0, 180) (default: %g)\n"
-      "  -pref_fold <deg>      sharper folds are tried last, in (0, 180) (default: %g)\n"
-      "  -surface_dev <deg>    deviation from the local plane fit, in (0, 90] (default: %g)\n"
-      "  -retry <int>          retry passes over boundary edges, >= 0 (default: %d)\n"
-      "  -max_hole <edges>     close loops of at most this many edges, 0: none (default: %d)\n"
-      "  -up x,y,z             axis the seed triangles face (default: 0,0,1)\n"
-      "  -no_normals           ignore input normals when orienting seed triangles\n"
+      "%s"
       "\n"
       "View:\n"
       "  --color order|component|quality  mesh colouring (default: order)\n"
@@ -154,9 +92,7 @@ void printUsage(std::FILE* out, const char* program) {
       "\n"
       "The window needs an X display (VTK 9.1 draws through X11/GLX; under Wayland via\n"
       "XWayland). Exit status: 0 done, 1 input, output or display error, 2 bad arguments.\n",
-      program, d.k_nearest, d.theta / kDegree, d.min_triangle_angle / kDegree,
-      d.max_normal_deviation / kDegree, d.preferred_max_fold / kDegree,
-      d.max_surface_deviation / kDegree, d.retry_passes, d.max_hole_edges, keyHelp().c_str());
+      program, pcl_ipd_cli::reconstructionOptionsHelp().c_str(), keyHelp().c_str());
 }
 
 Options parseArguments(int argc, char** argv) {
@@ -171,40 +107,8 @@ Options parseArguments(int argc, char** argv) {
       if (i + 1 >= argc) throw UsageError{given + " needs a value"};
       return argv[++i];
     };
-    pcl_ipd::Parameters& p = o.params;
-    if (arg == "-k") {
-      p.k_nearest = parseInt(given, value());
-      if (p.k_nearest < 3) throw UsageError{"-k must be at least 3"};
-    } else if (arg == "-theta") {
-      p.theta = parseDegrees(given, value(), 0, false, 90, true);
-    } else if (arg == "-energy") {
-      const std::string mode = value();
-      if (mode == "literal")
-        p.energy = pcl_ipd::EnergyMode::Literal;
-      else if (mode == "half")
-        p.energy = pcl_ipd::EnergyMode::HalfAngle;
-      else
-        throw UsageError{"-energy expects 'literal' or 'half', got '" + mode + "'"};
-    } else if (arg == "-min_angle") {
-      p.min_triangle_angle = parseDegrees(given, value(), 0, false, 60, true);
-    } else if (arg == "-normal_dev") {
-      p.max_normal_deviation = parseDegrees(given, value(), 0, true, 180, true);
-    } else if (arg == "-pref_fold") {
-      p.preferred_max_fold = parseDegrees(given, value(), 0, true, 180, true);
-    } else if (arg == "-surface_dev") {
-      p.max_surface_deviation = parseDegrees(given, value(), 0, true, 90, false);
-    } else if (arg == "-retry") {
-      p.retry_passes = parseInt(given, value());
-      if (p.retry_passes < 0) throw UsageError{"-retry must not be negative"};
-    } else if (arg == "-max_hole") {
-      p.max_hole_edges = parseInt(given, value());
-      if (p.max_hole_edges < 0) throw UsageError{"-max_hole must not be negative"};
-    } else if (arg == "-up") {
-      const auto up = parseVector(given, value());
-      p.up = Eigen::Vector3d(up[0], up[1], up[2]);
-    } else if (arg == "-no_normals") {
-      p.use_input_normals = false;
-    } else if (arg == "-grow") {
+    if (pcl_ipd_cli::parseReconstructionOption(arg, given, value, o.params)) {
+      // shared with pcl_ipd_reconstruct    } else if (arg == "-grow") {
       o.grow = true;
     } else if (arg == "-color" || arg == "-colour") {
       const std::string c = value();
@@ -239,7 +143,8 @@ Options parseArguments(int argc, char** argv) {
     } else if (arg == "-paused") {
       o.paused = true;
     } else if (arg == "-view") {
-      o.view = parseVector(given, value());
+      const Eigen::Vector3d v = parseVector(given, value());
+      o.view = {v.x(), v.y(), v.z()};
     } else if (arg == "-size") {
       const std::string s = value();
       const std::size_t x = s.find_first_of("xX");

@@ -2,6 +2,7 @@
 /// \file viewer_options.h
 /// \brief Command line of pcl_ipd_viewer: options, their parsing, and the help texts.
 
+#include "cli_options.h"
 #include "viewer_scene.h"
 
 #include <pcl_ipd/engine/types.h>
@@ -38,10 +39,7 @@ struct Options {
   bool batch() const { return !screenshot.empty() || !frames.empty(); }
 };
 
-/// Thrown for anything wrong on the command line; main() turns it into exit status 2.
-struct UsageError {
-  std::string message;
-};
+using pcl_ipd_cli::UsageError;
 
 Options parseArguments(int argc, char** argv);
 

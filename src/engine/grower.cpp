@@ -170,6 +170,17 @@ std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
   return removed;
 }
 
+void Grower::retireActiveFront() {
+  for (int v = 0; v < mesh_.vertexCount(); ++v) {
+    const int w = mesh_.frontOut(v);
+    if (w < 0) continue;
+    const int e = mesh_.findEdge(v, w);
+    if (mesh_.status(e) != EdgeStatus::Active) continue;
+    mesh_.setStatus(e, EdgeStatus::Boundary);
+    if (callbacks_.observer) callbacks_.observer->boundary(v, w);
+  }
+}
+
 void Grower::processEdge(int i, int j) {
   if (!mesh_.isFrontEdge(i, j)) return; // consumed since it was queued
   const int e = mesh_.findEdge(i, j);

@@ -37,6 +37,9 @@ public:
   /// Removes the triangles around `loop` that can go without pinching a vertex, then grows the
   /// opening again with the usual rules; returns the number of triangles removed.
   std::size_t retractAndRegrow(const std::vector<int>& loop);
+  /// Marks every front edge still active (made by hole filling, never processed) a boundary
+  /// edge, and tells the observer, so that the events account for every open edge.
+  void retireActiveFront();
   /// Gluing front edge s->t to a triangle whose third vertex is x stays within the fold limit.
   bool foldFree(int s, int t, int x) const;
   /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.

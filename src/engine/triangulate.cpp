@@ -134,6 +134,7 @@ Result triangulate(const EngineInput& input, const Parameters& params,
   t0 = Clock::now();
   if (!grower.cancelled() && p.max_hole_edges >= 3 && grower.reportProgress("holes"))
     r.holes_filled = detail::fillSmallHoles(grower, p.max_hole_edges);
+  if (!grower.cancelled()) grower.retireActiveFront();
   r.times.holes = since(t0);
 
   t0 = Clock::now();

@@ -1,0 +1,139 @@
+#include "cli_options.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+namespace pcl_ipd_cli {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+} // namespace
+
+long long parseInteger(const std::string& option, const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE)
+    throw UsageError{option + " expects an integer, got '" + text + "'"};
+  return value;
+}
+
+int parseInt(const std::string& option, const std::string& text) {
+  const long long v = parseInteger(option, text);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw UsageError{option + " expects an integer, got '" + text + "'"};
+  return static_cast<int>(v);
+}
+
+double parseDouble(const std::string& option, const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value))
+    throw UsageError{option + " expects a number, got '" + text + "'"};
+  return value;
+}
+
+Eigen::Vector3d parseVector(const std::string& option, const std::string& text) {
+  Eigen::Vector3d v;
+  std::size_t start = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = text.find(',', start);
+    if ((i < 2) != (comma != std::string::npos))
+      throw UsageError{option + " expects x,y,z, got '" + text + "'"};
+    v[i] =
+        parseDouble(option, text.substr(start, comma == std::string::npos ? comma : comma - start));
+    start = comma + 1;
+  }
+  if (v.isZero(0)) throw UsageError{option + " must not be the zero vector"};
+  return v;
+}
+
+double parseDegrees(const std::string& option, const std::string& text, double lo, bool lo_open,
+                    double hi, bool hi_open) {
+  const double deg = parseDouble(option, text);
+  const bool ok = (lo_open ? deg > lo : deg >= lo) && (hi_open ? deg < hi : deg <= hi);
+  if (!ok) {
+    std::ostringstream range;
+    range << option << " must be in " << (lo_open ? '(' : '[') << lo << ", " << hi
+          << (hi_open ? ')' : ']') << " degrees";
+    throw UsageError{range.str()};
+  }
+  return deg * kDegree;
+}
+
+bool parseReconstructionOption(const std::string& arg, const std::string& given,
+                               const std::function<std::string()>& value, pcl_ipd::Parameters& p) {
+  if (arg == "-k") {
+    p.k_nearest = parseInt(given, value());
+    if (p.k_nearest < 3) throw UsageError{given + " must be at least 3"};
+  } else if (arg == "-theta") {
+    p.theta = parseDegrees(given, value(), 0, false, 90, true);
+  } else if (arg == "-energy") {
+    const std::string mode = value();
+    if (mode == "literal")
+      p.energy = pcl_ipd::EnergyMode::Literal;
+    else if (mode == "half")
+      p.energy = pcl_ipd::EnergyMode::HalfAngle;
+    else
+      throw UsageError{given + " expects 'literal' or 'half', got '" + mode + "'"};
+  } else if (arg == "-min_angle") {
+    p.min_triangle_angle = parseDegrees(given, value(), 0, false, 60, true);
+  } else if (arg == "-normal_dev") {
+    p.max_normal_deviation = parseDegrees(given, value(), 0, true, 180, true);
+  } else if (arg == "-pref_fold") {
+    p.preferred_max_fold = parseDegrees(given, value(), 0, true, 180, true);
+  } else if (arg == "-surface_dev") {
+    p.max_surface_deviation = parseDegrees(given, value(), 0, true, 90, false);
+  } else if (arg == "-retry") {
+    p.retry_passes = parseInt(given, value());
+    if (p.retry_passes < 0) throw UsageError{given + " must not be negative"};
+  } else if (arg == "-max_hole") {
+    p.max_hole_edges = parseInt(given, value());
+    if (p.max_hole_edges < 0) throw UsageError{given + " must not be negative"};
+  } else if (arg == "-up") {
+    p.up = parseVector(given, value());
+  } else if (arg == "-no_normals") {
+    p.use_input_normals = false;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string reconstructionOptionsHelp() {
+  const pcl_ipd::Parameters d;
+  char text[2048];
+  std::snprintf(
+      text, sizeof(text),
+      "  -k <int>              nearest neighbours per point, >= 3 (default: %d)\n"
+      "  -theta <deg>          opening angle of influence faces F2/F3, in [0, 90) (default: %g)\n"
+      "  -energy literal|half  candidate ranking: eq. (8) or its half-angle variant"
+      " (default: %s)\n"
+      "  -min_angle <deg>      smallest triangle angle ever made, in [0, 60) (default: %g)\n"
+      "  -normal_dev <deg>     largest angle between adjacent triangle normals, in (0, 180)"
+      " (default: %g)\n"
+      "  -pref_fold <deg>      sharper folds are tried only after all smoother candidates,"
+      " in (0, 180)\n"
+      "                        (default: %g)\n"
+      "  -surface_dev <deg>    largest angle between a triangle and the plane fitted to its\n"
+      "                        vertices' neighbours, in (0, 90], 90: off (default: %g)\n"
+      "  -retry <int>          retry passes over boundary edges, >= 0 (default: %d)\n"
+      "  -max_hole <edges>     close boundary loops of at most this many edges, 0: none"
+      " (default: %d)\n"
+      "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
+      "  -no_normals           ignore input normals when orienting seed triangles"
+      " (default: use them)\n",
+      d.k_nearest, d.theta / kDegree, d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half",
+      d.min_triangle_angle / kDegree, d.max_normal_deviation / kDegree,
+      d.preferred_max_fold / kDegree, d.max_surface_deviation / kDegree, d.retry_passes,
+      d.max_hole_edges, d.up.x(), d.up.y(), d.up.z());
+  return text;
+}
+
+} // namespace pcl_ipd_cli

@@ -4,6 +4,9 @@
 
 #include <pcl_ipd/engine/types.h>
 
+#include <cstdio>
+#include <cstring>
+#include <exception>
 #include <functional>
 #include <string>
 
@@ -31,5 +34,33 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
 
 /// The help lines of the reconstruction options, with the defaults of `Parameters`.
 std::string reconstructionOptionsHelp();
+
+/// The main() both programs share: -h anywhere prints the usage (exit 0), no argument or a
+/// UsageError exits 2, any other exception (PCL readers, bad_alloc on huge clouds) exits 1.
+template <class Options>
+int runProgram(int argc, char** argv, void (*usage)(std::FILE*, const char*),
+               Options (*parse)(int, char**), int (*run)(const Options&)) {
+  const char* slash = std::strrchr(argv[0], '/');
+  const char* program = slash ? slash + 1 : argv[0];
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "-h") == 0 || std::strcmp(argv[i], "--help") == 0) {
+      usage(stdout, program);
+      return 0;
+    }
+  if (argc < 2) {
+    usage(stderr, program);
+    return 2;
+  }
+  try {
+    const Options options = parse(argc, argv);
+    return run(options);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "Error: %s\n", e.what());
+    return 1;
+  }
+}
 
 } // namespace pcl_ipd_cli

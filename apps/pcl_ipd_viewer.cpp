@@ -489,34 +489,8 @@ int run(const Options& o) {
   return kExitOk;
 }
 
-const char* programName(const char* argv0) {
-  const char* slash = std::strrchr(argv0, '/');
-  return slash ? slash + 1 : argv0;
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "-h") == 0 || std::strcmp(argv[i], "--help") == 0) {
-      printUsage(stdout, programName(argv[0]));
-      return kExitOk;
-    }
-  if (argc < 2) {
-    printUsage(stderr, programName(argv[0]));
-    return kExitUsage;
-  }
-  Options options;
-  try {
-    options = parseArguments(argc, argv);
-  } catch (const UsageError& e) {
-    print_error("%s\n", e.message.c_str());
-    return kExitUsage;
-  }
-  try {
-    return run(options);
-  } catch (const std::exception& e) {
-    print_error("Error: %s\n", e.what());
-    return kExitFailure;
-  }
+  return pcl_ipd_cli::runProgram<Options>(argc, argv, printUsage, parseArguments, run);
 }

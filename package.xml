@@ -13,13 +13,15 @@
 
   <buildtool_depend>cmake</buildtool_depend>
 
+  <!-- PCL brings FLANN; VTK is needed by pcl_ipd_viewer only. -->
   <depend>libpcl-all-dev</depend>
   <depend>eigen</depend>
   <depend>boost</depend>
-  <depend>libflann-dev</depend>
-  <depend>libvtk9-dev</depend>
+  <depend>libvtk</depend>
 
   <test_depend>gtest</test_depend>
+  <test_depend>python3</test_depend>
+  <test_depend>xvfb</test_depend>
 
   <export>
     <build_type>cmake</build_type>

@@ -110,7 +110,8 @@ Options parseArguments(int argc, char** argv) {
       return argv[++i];
     };
     if (pcl_ipd_cli::parseReconstructionOption(arg, arg, value, o.params)) {
-      // shared with pcl_ipd_viewer    } else if (arg == "-ascii") {
+      // shared with pcl_ipd_viewer
+    } else if (arg == "-ascii") {
       o.ascii = true;
     } else if (arg == "-json") {
       o.json = true;

@@ -108,7 +108,8 @@ Options parseArguments(int argc, char** argv) {
       return argv[++i];
     };
     if (pcl_ipd_cli::parseReconstructionOption(arg, given, value, o.params)) {
-      // shared with pcl_ipd_reconstruct    } else if (arg == "-grow") {
+      // shared with pcl_ipd_reconstruct
+    } else if (arg == "-grow") {
       o.grow = true;
     } else if (arg == "-color" || arg == "-colour") {
       const std::string c = value();

@@ -40,6 +40,12 @@ for ext in ply obj vtk; do
   expect 0 "Triangles" -- "$prog" "$data/bun0.pcd" "$tmp/bun0.$ext" -q
   [ -s "$tmp/bun0.$ext" ] || { echo "FAIL: no $ext written"; fail=1; }
 done
+# Options combine: a reconstruction option must neither swallow nor switch on the others.
+expect 0 "ASCII PLY" -- "$prog" "$data/bun0.pcd" "$tmp/ascii.ply" -k 20 -theta 40 -ascii -q
+head -c 20 "$tmp/ascii.ply" | grep -q "format ascii" || { echo "FAIL: -ascii ignored"; fail=1; }
+expect 0 "binary PLY" -- "$prog" "$data/bun0.pcd" "$tmp/binary.ply" -k 20 -q
+head -c 40 "$tmp/binary.ply" | grep -q "format binary" || { echo "FAIL: binary expected"; fail=1; }
+
 if ! "$prog" "$data/bun0.pcd" "$tmp/bun0.ply" -q -json | python3 -c '
 import json, sys
 r = json.load(sys.stdin)

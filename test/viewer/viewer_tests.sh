@@ -93,6 +93,13 @@ mesh_file)
   env -u DISPLAY "$viewer" mesh.ply --offscreen --screenshot plain.png --size 240x180 \
     --no-front -q || fail "viewer failed"
   check_png mesh.png --more-hue-than plain.png:303:12 || fail "loops not highlighted"
+  # --grow triangulates the mesh's vertices instead; reconstruction options around it must not
+  # swallow it (they once did).
+  env -u DISPLAY "$viewer" mesh.ply -k 20 --grow -theta 40 --offscreen --screenshot grown.png \
+    --size 240x180 | tee grown.txt
+  [ "${PIPESTATUS[0]}" -eq 0 ] || fail "viewer --grow failed"
+  grep -Eq '^Mesh: ' grown.txt && fail "--grow ignored: shown as a mesh"
+  check_png grown.png --size 240x180 --not-blank || fail "--grow drew nothing"
   ;;
 
 xvfb_run)

@@ -1,12 +1,10 @@
 # pcl_ipd_bench: timings on sampled spheres and given files (not installed).
-# FindMPI's C component needs the C language, which the CXX-only project does not enable.
-if(NOT TARGET MPI::MPI_C)
-  enable_language(C)
-  find_package(MPI COMPONENTS C QUIET)
-endif()
-find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
+# PCL's io pulls VTK, which needs the MPI look-up cmake/PclIpdDependencies.cmake made; features
+# and surface are for the greedy-projection baseline (--gp3).
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features surface)
 
-add_executable(pcl_ipd_bench pcl_ipd_bench.cpp)
+add_executable(pcl_ipd_bench pcl_ipd_bench.cpp gp3_baseline.cpp)
+target_link_libraries(pcl_ipd_bench PRIVATE pcl_features pcl_surface)
 if(TARGET pcl_ipd_cli_support)
   target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_cli_support)
 else()

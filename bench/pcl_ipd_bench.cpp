@@ -2,6 +2,7 @@
 /// \brief Times pcl::ImprovedIPD on sampled spheres and on given files; prints a markdown table.
 
 #include "cli_support.h"
+#include "gp3_baseline.h"
 
 #include <pcl_ipd/improved_ipd.h>
 
@@ -17,6 +18,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -28,6 +30,7 @@ struct Options {
   int repeat = 1;
   pcl_ipd::Parameters params; // only k and theta are exposed; the rest stay at the defaults
   std::vector<std::string> files;
+  bool gp3 = false; ///< also run PCL's greedy projection (with normal estimation) on each input
 };
 
 void printUsage(std::FILE* out) {
@@ -45,6 +48,8 @@ void printUsage(std::FILE* out) {
                "  --repeat R        runs per input; times are medians (default: 1)\n"
                "  --k <int>         nearest neighbours, >= 3 (default: %d)\n"
                "  --theta <deg>     influence region angle, in [0, 90) (default: %g)\n"
+               "  --gp3             also run NormalEstimationOMP + GreedyProjectionTriangulation\n"
+               "                    and print both methods side by side\n"
                "  -h, --help        print this help and exit\n",
                d.k_nearest, d.theta / kDegree);
 }
@@ -92,6 +97,8 @@ Options parseArguments(int argc, char** argv) {
         o.sizes.push_back(static_cast<std::size_t>(n));
         start = comma + 1;
       }
+    } else if (arg == "--gp3") {
+      o.gp3 = true;
     } else if (arg == "--repeat") {
       o.repeat = parseInt(arg, value());
       if (o.repeat < 1) usageError("--repeat must be at least 1");
@@ -150,6 +157,7 @@ struct Sample {
   std::size_t loops = 0;
   pcl_ipd::StageTimes times;
   double total = 0;
+  std::vector<pcl::Vertices> polygons;
 };
 
 Sample runOnce(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
@@ -165,6 +173,7 @@ Sample runOnce(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
   Sample s;
   s.total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   s.triangles = polygons.size();
+  s.polygons = std::move(polygons);
   s.components = ipd.getNumberOfComponents();
   s.loops = ipd.getBoundaryLoops().size();
   s.times = ipd.getRunSummary().times;
@@ -189,6 +198,34 @@ void printHeader() {
   std::fflush(stdout);
 }
 
+std::vector<std::string> comparison; // rows printed after the main table
+
+void compare(const std::string& label, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+             const Sample& ipd, double ipd_total, const Options& o) {
+  std::vector<pcl_ipd_bench::Gp3Run> runs;
+  for (int r = 0; r < o.repeat; ++r) runs.push_back(pcl_ipd_bench::runGp3(cloud));
+  std::vector<double> normals, mesh, total;
+  for (const auto& g : runs) {
+    normals.push_back(g.normals_seconds);
+    mesh.push_back(g.mesh_seconds);
+    total.push_back(g.normals_seconds + g.mesh_seconds);
+  }
+  const auto row = [&](const char* method, const std::vector<pcl::Vertices>& polygons,
+                       double t_normals, double t_mesh, double t_total) {
+    const pcl_ipd_bench::EdgeCounts e = pcl_ipd_bench::countEdges(polygons);
+    char line[512];
+    std::snprintf(
+        line, sizeof(line), "| %s | %s | %zu | %zu | %.2f | %zu | %zu | %zu | %s | %.3f | %.3f |",
+        label.c_str(), method, cloud->size(), polygons.size(),
+        100.0 * static_cast<double>(e.vertices_used) / static_cast<double>(cloud->size()),
+        e.boundary, e.non_manifold, e.inconsistent,
+        t_normals < 0 ? "–" : std::to_string(t_normals).substr(0, 5).c_str(), t_mesh, t_total);
+    comparison.push_back(line);
+  };
+  row("ImprovedIPD", ipd.polygons, -1, ipd_total, ipd_total);
+  row("GP3 + normals", runs.front().polygons, median(normals), median(mesh), median(total));
+}
+
 void bench(const std::string& label, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
            const Options& o) {
   std::vector<Sample> runs;
@@ -209,6 +246,7 @@ void bench(const std::string& label, const pcl::PointCloud<pcl::PointXYZ>::Const
     return median(v);
   };
   const Sample& s = runs.front();
+  if (o.gp3) compare(label, cloud, s, med([](const Sample& x) { return x.total; }), o);
   std::printf("| %s | %zu | %zu | %.2f | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
               label.c_str(), cloud->size(), s.triangles,
               s.usable ? 100.0 * static_cast<double>(s.used) / static_cast<double>(s.usable) : 0.0,
@@ -247,6 +285,12 @@ int main(int argc, char** argv) {
     pcl_ipd_cli::toPointCloud(blob, layout, *cloud);
     const std::size_t slash = path.find_last_of('/');
     bench(slash == std::string::npos ? path : path.substr(slash + 1), cloud, o);
+  }
+  if (!comparison.empty()) {
+    std::printf("\n| input | method | points | triangles | points used %% | boundary edges | "
+                "non-manifold edges | inconsistent edges | normals [s] | mesh [s] | total [s] |\n");
+    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const auto& line : comparison) std::printf("%s\n", line.c_str());
   }
   return status;
 }

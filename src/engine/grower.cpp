@@ -42,15 +42,6 @@ Eigen::Vector3d Grower::triangleNormal(int a, int b, int c) const {
   return (pos_[b] - pos_[a]).cross(pos_[c] - pos_[a]).normalized();
 }
 
-IndexedTriangle Grower::indexed(const Triangle& t) const {
-  IndexedTriangle it;
-  for (int s = 0; s < 3; ++s) {
-    it.id[s] = t[s];
-    it.p[s] = pos_[t[s]];
-  }
-  return it;
-}
-
 bool Grower::wellShaped(int a, int b, int c) const {
   return sinMinAngle(pos_[a], pos_[b], pos_[c]) >= sin_min_angle_;
 }
@@ -248,7 +239,7 @@ bool Grower::tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g) {
 
   // Case E: g is a front vertex elsewhere. (i,j,g) alone would pinch g, so it is taken only
   // together with an ear that closes one of the two gaps it opens at g.
-  const IndexedTriangle pending = indexed(t);
+  const IndexedTriangle pending = integrity_.make(i, j, g);
   const Eigen::Vector3d nt = triangleNormal(i, j, g);
   Ear best{{-1, -1, -1}, 0}, ear{{-1, -1, -1}, 0};
   bool found = false;

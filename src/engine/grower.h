@@ -32,8 +32,6 @@ public:
   /// Adds a triangle whose edges are new or front edges in the right direction.
   void commit(const Triangle& t, int from, int to);
   bool cancelled() const { return cancelled_; }
-  int components() const { return components_; }
-  std::size_t usedPoints() const { return used_; }
   /// Removes the triangles around `loop` that can go without pinching a vertex, then grows the
   /// opening again with the usual rules; returns the number of triangles removed.
   std::size_t retractAndRegrow(const std::vector<int>& loop);
@@ -81,7 +79,6 @@ private:
   bool alongSurface(int a, int b, int c) const;
   bool wellShaped(int a, int b, int c) const;
   Eigen::Vector3d triangleNormal(int a, int b, int c) const;
-  IndexedTriangle indexed(const Triangle& t) const;
 
   const PreparedCloud& cloud_;
   const std::vector<Eigen::Vector3d>& pos_;

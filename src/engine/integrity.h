@@ -37,6 +37,8 @@ public:
                    TriangleGrid& grid)
       : pos_(pos), mesh_(mesh), grid_(grid) {}
 
+  /// (a,b,c) with its positions, for trianglesConflict().
+  IndexedTriangle make(int a, int b, int c) const;
   /// No existing triangle conflicts with (a,b,c).
   bool fits(int a, int b, int c);
   /// (a,b,c) would lie over mesh that already exists: some nearby triangle, within half the
@@ -48,8 +50,6 @@ public:
   bool fits(int a, int b, int c, const IndexedTriangle& extra);
 
 private:
-  IndexedTriangle make(int a, int b, int c) const;
-
   const std::vector<Eigen::Vector3d>& pos_;
   const MeshState& mesh_;
   TriangleGrid& grid_;

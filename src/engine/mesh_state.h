@@ -71,7 +71,6 @@ public:
     }
   }
 
-  std::size_t edgeCount() const { return edges_.size(); }
   int edgeVertex(int e, int side) const { return edges_[e].v[side]; }
 
 private:

@@ -22,6 +22,7 @@ include(PclIpdDependencies)
 
 # --- the library -------------------------------------------------------------------------
 add_library(pcl_ipd SHARED
+  src/engine/nearest_neighbours.cpp
   src/engine/neighbourhood.cpp
   src/engine/mesh_state.cpp
   src/engine/influence_region.cpp
@@ -46,7 +47,8 @@ target_include_directories(pcl_ipd SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(pcl_ipd PUBLIC ${PCL_IPD_PCL_LIBRARIES})
 target_compile_options(pcl_ipd PRIVATE ${PCL_IPD_WARNINGS})
 if(OpenMP_CXX_FOUND)
-  # Only the kNN queries run in parallel; results do not depend on the thread count.
+  # kNN queries and per-point preparation run in parallel; results do not depend on the thread
+  # count.
   target_link_libraries(pcl_ipd PRIVATE OpenMP::OpenMP_CXX)
 endif()
 set_target_properties(pcl_ipd PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

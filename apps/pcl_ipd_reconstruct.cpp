@@ -9,7 +9,6 @@
 
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <atomic>
@@ -228,9 +227,6 @@ Outcome reconstruct(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
   pcl::ImprovedIPD<PointT> ipd;
   ipd.setParameters(params);
   ipd.setInputCloud(cloud);
-  // Explicitly a k-d tree: for organized input PCL would pick OrganizedNeighbor, whose kNN
-  // is only approximate.
-  ipd.setSearchMethod(typename pcl::search::KdTree<PointT>::Ptr(new pcl::search::KdTree<PointT>));
   ipd.setProgressCallback([&bar](const pcl_ipd::Progress& p) { return bar.update(p); });
 
   Outcome out;

@@ -17,7 +17,6 @@
 #include <pcl/console/time.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/PolygonMesh.h>
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <chrono>
@@ -94,7 +93,6 @@ void grow(const typename pcl::PointCloud<PointT>::ConstPtr& cloud, const Options
   pcl::ImprovedIPD<PointT> ipd;
   ipd.setParameters(o.params);
   ipd.setInputCloud(cloud);
-  ipd.setSearchMethod(typename pcl::search::KdTree<PointT>::Ptr(new pcl::search::KdTree<PointT>));
   Recorder recorder(out.rec, o.max_candidates);
   ipd.setGrowthObserver(&recorder);
   const auto start = std::chrono::steady_clock::now();

@@ -7,7 +7,6 @@
 #include <pcl_ipd/improved_ipd.h>
 
 #include <pcl/console/print.h>
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <chrono>
@@ -165,8 +164,6 @@ Sample runOnce(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
   pcl::ImprovedIPD<pcl::PointXYZ> ipd;
   ipd.setParameters(params);
   ipd.setInputCloud(cloud);
-  ipd.setSearchMethod(
-      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
   std::vector<pcl::Vertices> polygons;
   const auto start = std::chrono::steady_clock::now();
   ipd.reconstruct(polygons);

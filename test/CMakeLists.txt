@@ -26,6 +26,7 @@ endfunction()
 
 pcl_ipd_add_test(test_support test_support.cpp)
 pcl_ipd_add_test(test_geometry test_geometry.cpp)
+pcl_ipd_add_test(test_neighbours test_neighbours.cpp)
 pcl_ipd_add_test(test_api test_api.cpp test_header_only.cpp)
 # Header-only use compiles FLANN's templates, which need its libraries (lz4) at link time.
 target_link_libraries(test_api PRIVATE FLANN::FLANN)

@@ -23,6 +23,8 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       grid_(std::max(1.0, cloud.median_reach), 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
       mark_(cloud.pos.size(), 0) {
+  // About two triangles per point (Euler); reserving spares the large copies of regrowth.
+  mesh_.reserve(2 * cloud.usable_count + 64);
   const int n = static_cast<int>(pos_.size());
   // Paper §III.A step 1: the topmost point first; the index breaks ties deterministically.
   std::vector<double> height(n, 0.0);

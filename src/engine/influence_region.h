@@ -26,7 +26,8 @@ struct InfluenceRegion {
   bool contains(const Eigen::Vector3d& x) const {
     const Eigen::Vector3d d = x - pi;
     const double ahead = n1.dot(d), up = nij.dot(d);
-    return ahead - cos_fold * std::hypot(ahead, up) > eps && n2.dot(d) >= -eps &&
+    // Coordinates are normalised (spacing 1), so the plain root cannot overflow; hypot is slow.
+    return ahead - cos_fold * std::sqrt(ahead * ahead + up * up) > eps && n2.dot(d) >= -eps &&
            n3.dot(x - pj) >= -eps;
   }
 };

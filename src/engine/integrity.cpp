@@ -160,7 +160,7 @@ bool foldAllowed(const Vec& s, const Vec& t, const Vec& n, const Vec& x, double 
   // edge, `up` along its normal. The new triangle's normal turns by atan2(|up|, ahead).
   const double ahead = n.cross(e).dot(d), up = n.dot(d);
   // A margin, so that a fold right at the limit is not decided by rounding.
-  return ahead - cos_max * std::hypot(ahead, up) > 1e-6 * len;
+  return ahead - cos_max * std::sqrt(ahead * ahead + up * up) > 1e-6 * len;
 }
 
 namespace {

@@ -7,6 +7,13 @@ namespace detail {
 
 MeshState::MeshState(int n) : first_edge_(n, -1), out_(2 * n, -1), in_(2 * n, -1) {}
 
+void MeshState::reserve(std::size_t triangles) {
+  triangles_.reserve(triangles);
+  normals_.reserve(triangles);
+  // A closed mesh has 3/2 edges per triangle; open fronts add a few more.
+  edges_.reserve(triangles + triangles / 2 + 64);
+}
+
 int MeshState::findEdge(int a, int b) const {
   int found = -1;
   for (int e = first_edge_[a]; e != -1 && found == -1;) {

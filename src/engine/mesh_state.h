@@ -25,6 +25,8 @@ using Triangle = std::array<int, 3>;
 class MeshState {
 public:
   explicit MeshState(int vertex_count);
+  /// Room for this many triangles, so that a large mesh never pays for re-allocations.
+  void reserve(std::size_t triangles);
 
   int vertexCount() const { return static_cast<int>(first_edge_.size()); }
   const std::vector<Triangle>& triangles() const { return triangles_; }

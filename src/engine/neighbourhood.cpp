@@ -133,25 +133,35 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   for (int p = 0; p < n; ++p)
     if (out.usable[p]) out.pos[p] = (pts[p] - out.centre) * scale;
 
-  out.normals.assign(n, Eigen::Vector3d::Zero());
-  if (in.normals && static_cast<int>(in.normals->size()) == n)
+  if (in.normals && static_cast<int>(in.normals->size()) == n) {
+    out.normals.assign(n, Eigen::Vector3d::Zero());
     for (int p = 0; p < n; ++p) {
       const Eigen::Vector3d& v = (*in.normals)[p];
       const double len = v.norm();
       if (finite(v) && len > 1e-12) out.normals[p] = v / len;
     }
+  }
 
   out.k = k;
   out.knn.assign(static_cast<std::size_t>(n) * k, -1);
   out.knn_count.assign(n, 0);
-  std::vector<Entry> entries;
-  for (int p = 0; p < n; ++p) {
-    if (!out.usable[p]) continue;
-    collect(in, out.usable, p, entries);
-    const int m = std::min<int>(k, static_cast<int>(entries.size()));
-    int* dst = out.knn.data() + static_cast<std::size_t>(p) * k;
-    for (int e = 0; e < m; ++e) dst[e] = entries[e].index;
-    out.knn_count[p] = m;
+  // Per-point work with per-point outputs: the result does not depend on the thread count.
+#ifdef _OPENMP
+#pragma omp parallel
+#endif
+  {
+    std::vector<Entry> entries;
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int p = 0; p < n; ++p) {
+      if (!out.usable[p]) continue;
+      collect(in, out.usable, p, entries);
+      const int m = std::min<int>(k, static_cast<int>(entries.size()));
+      int* dst = out.knn.data() + static_cast<std::size_t>(p) * k;
+      for (int e = 0; e < m; ++e) dst[e] = entries[e].index;
+      out.knn_count[p] = m;
+    }
   }
   out.reach2.assign(n, 0.0);
   for (int p = 0; p < n; ++p)
@@ -166,6 +176,9 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     out.median_reach = std::sqrt(*mid);
   }
   out.surface_normals.assign(n, Eigen::Vector3d::Zero());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
   for (int p = 0; p < n; ++p)
     if (out.usable[p]) out.surface_normals[p] = planeNormal(out, p);
   return true;

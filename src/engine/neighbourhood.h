@@ -16,8 +16,9 @@ namespace detail {
 /// the sampling, whatever the cloud's offset or unit.
 struct PreparedCloud {
   std::vector<Eigen::Vector3d> pos;
-  std::vector<Eigen::Vector3d> normals; ///< unit input normals, or zero where unknown
-  std::vector<char> usable;             ///< finite and not a duplicate of another point
+  /// Unit input normals, zero where unknown; empty when the input has none.
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<char> usable; ///< finite and not a duplicate of another point
   /// Unoriented unit normal of the kNN plane fit, zero where the neighbourhood is not planar
   /// enough for its normal to mean anything (edges, corners, thin parts, sparse points).
   std::vector<Eigen::Vector3d> surface_normals;

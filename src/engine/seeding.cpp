@@ -92,7 +92,7 @@ double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) const {
 void Grower::orientSeed(Triangle& seed) const {
   const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
   double vote = 0;
-  if (params_.use_input_normals) {
+  if (params_.use_input_normals && !cloud_.normals.empty()) {
     const Eigen::Vector3d s =
         cloud_.normals[seed[0]] + cloud_.normals[seed[1]] + cloud_.normals[seed[2]];
     if (s.norm() > 0.5) vote = s.dot(n);

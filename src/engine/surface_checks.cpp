@@ -43,14 +43,17 @@ bool cornerOf(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::V
 // Sines below this count as parallel rays: corners sharing an edge only touch.
 constexpr double kSlack = 1e-9;
 
+// Compared squared, so that the hot fan test needs no square roots.
 bool strictlyInside(const Eigen::Vector2d& d, const Corner& c) {
-  const double scale = d.norm();
-  return cross2(c.first, d) > kSlack * c.first.norm() * scale &&
-         cross2(d, c.second) > kSlack * c.second.norm() * scale;
+  const double a = cross2(c.first, d), b = cross2(d, c.second);
+  const double d2 = d.squaredNorm() * kSlack * kSlack;
+  return a > 0 && b > 0 && a * a > d2 * c.first.squaredNorm() &&
+         b * b > d2 * c.second.squaredNorm();
 }
 
 bool sameRay(const Eigen::Vector2d& x, const Eigen::Vector2d& y) {
-  return std::abs(cross2(x, y)) <= kSlack * x.norm() * y.norm() && x.dot(y) > 0;
+  const double c = cross2(x, y);
+  return x.dot(y) > 0 && c * c <= kSlack * kSlack * x.squaredNorm() * y.squaredNorm();
 }
 
 // Two convex corners at the same apex overlap with positive area exactly when a ray of one lies
@@ -78,13 +81,14 @@ bool Grower::fansStayFlat(int a, int b, int c) const {
     Corner mine, other;
     if (!cornerOf(pos_[v], pos_[t[(s + 1) % 3]], pos_[t[(s + 2) % 3]], u, w, mine)) return false;
     bool ok = true;
-    mesh_.forEachEdge(v, [&](int e, int) {
+    mesh_.forEachEdge(v, [&](int e, int to) {
       for (int side = 0; side < 2 && ok; ++side) {
         const int id = mesh_.edgeTriangle(e, side);
         if (id < 0) continue;
         const Triangle& o = mesh_.triangles()[id];
         const int k = o[0] == v ? 0 : (o[1] == v ? 1 : 2);
-        // Each triangle is met once per incident edge; testing it twice is harmless.
+        // Each triangle is met through both of its edges at v; test it at the first only.
+        if (o[(k + 1) % 3] != to) continue;
         if (!cornerOf(pos_[v], pos_[o[(k + 1) % 3]], pos_[o[(k + 2) % 3]], u, w, other) ||
             cornersOverlap(mine, other))
           ok = false;

@@ -2,15 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pcl_ipd {
 namespace detail {
+namespace {
+
+float down(double v) {
+  const float f = static_cast<float>(v);
+  return f > v ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+float up(double v) {
+  const float f = static_cast<float>(v);
+  return f < v ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+
+} // namespace
 
 TriangleGrid::TriangleGrid(double base, std::size_t expected) {
   std::size_t size = 1024;
   while (size < 2 * expected) size <<= 1;
   mask_ = size - 1;
   head_.assign(size, -1);
+  nodes_.reserve(expected);
+  boxes_.reserve(expected);
+  stamp_.reserve(expected);
+  levels_[0].ids.reserve(expected);
   double cell = base;
   for (Level& l : levels_) {
     l.cell = cell;
@@ -33,13 +50,14 @@ std::int64_t TriangleGrid::cellOf(double v, int level) const {
 void TriangleGrid::insert(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& c) {
   const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
-  if (static_cast<int>(lo_.size()) <= id) {
-    lo_.resize(id + 1);
-    hi_.resize(id + 1);
+  if (static_cast<int>(boxes_.size()) <= id) {
+    boxes_.resize(id + 1);
     stamp_.resize(id + 1, 0);
   }
-  lo_[id] = lo;
-  hi_[id] = hi;
+  for (int d = 0; d < 3; ++d) {
+    boxes_[id].lo[d] = down(lo[d]);
+    boxes_[id].hi[d] = up(hi[d]);
+  }
   const double extent = (hi - lo).maxCoeff();
   int level = 0;
   while (level + 1 < kLevels && levels_[level].cell < extent) ++level;
@@ -54,7 +72,9 @@ void TriangleGrid::take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d
                         std::vector<int>& ids) {
   if (stamp_[id] == now_) return;
   stamp_[id] = now_;
-  if ((lo_[id].array() <= hi.array()).all() && (hi_[id].array() >= lo.array()).all())
+  const Box& b = boxes_[id];
+  if (b.lo[0] <= hi[0] && b.lo[1] <= hi[1] && b.lo[2] <= hi[2] && b.hi[0] >= lo[0] &&
+      b.hi[1] >= lo[1] && b.hi[2] >= lo[2])
     ids.push_back(id);
 }
 

@@ -42,7 +42,12 @@ private:
   std::vector<int> head_;
   std::vector<Node> nodes_;
   Level levels_[kLevels];
-  std::vector<Eigen::Vector3d> lo_, hi_; // per triangle id
+  /// Per triangle id: its box in floats, rounded outwards, so that it stays conservative at
+  /// half the memory of doubles.
+  struct Box {
+    float lo[3], hi[3];
+  };
+  std::vector<Box> boxes_;
   std::vector<std::uint32_t> stamp_;
   std::uint32_t now_ = 0;
 };

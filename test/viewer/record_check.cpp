@@ -9,8 +9,6 @@
 
 #include <pcl_ipd/improved_ipd.h>
 
-#include <pcl/search/kdtree.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -36,7 +34,6 @@ double reconstruct(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
                    std::size_t* loops = nullptr) {
   pcl::ImprovedIPD<PointT> ipd;
   ipd.setInputCloud(cloud);
-  ipd.setSearchMethod(typename pcl::search::KdTree<PointT>::Ptr(new pcl::search::KdTree<PointT>));
   ipd.setGrowthObserver(observer);
   polygons.clear();
   const auto start = std::chrono::steady_clock::now();

@@ -1,6 +1,7 @@
 #ifndef PCL_IPD_IMPL_IMPROVED_IPD_HPP_
 #define PCL_IPD_IMPL_IMPROVED_IPD_HPP_
 
+#include <pcl_ipd/engine/nearest_neighbours.h>
 #include <pcl_ipd/engine/triangulate.h>
 #include <pcl_ipd/improved_ipd.h>
 
@@ -8,7 +9,6 @@
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <atomic>
@@ -147,44 +147,52 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   const auto start = std::chrono::steady_clock::now();
   const int n = static_cast<int>(usable_.size());
 
-  // kNN from the user's search object; organised clouds get a k-d tree too, because the
-  // organised search only approximates kNN. A few extra neighbours make up for duplicates.
-  if (!tree_) tree_.reset(new pcl::search::KdTree<PointInT>(false));
-  tree_->setInputCloud(input_, pcl::IndicesConstPtr(new pcl::Indices(usable_)));
-  const int stride = std::min(params_.k_nearest + 5, n);
+  // kNN from the user's search object, else from the engine's own k-d tree (exact, and without
+  // FLANN's per-query allocations). A few extra neighbours make up for duplicates.
+  const int stride = std::min(params_.k_nearest + 5, n - 1);
   if (params_.k_nearest > n - 1)
     PCL_WARN("[pcl::%s::reconstruct] k = %d is larger than the %d other points; using %d.\n", name,
              params_.k_nearest, n - 1, n - 1);
 
-  std::vector<int> local(input_->size(), -1);
-  for (int p = 0; p < n; ++p) local[usable_[p]] = p;
   std::vector<Eigen::Vector3d> points(n);
   for (int p = 0; p < n; ++p)
     points[p] = (*input_)[usable_[p]].getVector3fMap().template cast<double>();
 
-  std::vector<int> neighbours(static_cast<std::size_t>(n) * stride, -1);
+  std::vector<int> neighbours;
   bool cancelled = false;
-  constexpr int kChunk = 16384;
-  for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
-    const int end = std::min(n, begin + kChunk);
+  if (!tree_) {
+    cancelled = !pcl_ipd::nearestNeighbours(points, stride, neighbours, progress_);
+  } else {
+    // Organised searches only approximate kNN; they are used as given, as PCL's own classes do.
+    tree_->setInputCloud(input_, pcl::IndicesConstPtr(new pcl::Indices(usable_)));
+    std::vector<int> local(input_->size(), -1);
+    for (int p = 0; p < n; ++p) local[usable_[p]] = p;
+    neighbours.assign(static_cast<std::size_t>(n) * stride, -1);
+    constexpr int kChunk = 16384;
+    for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
+      const int end = std::min(n, begin + kChunk);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static)
 #endif
-    for (int p = begin; p < end; ++p) {
-      pcl::Indices nn;
-      std::vector<float> d2;
-      tree_->nearestKSearch((*input_)[usable_[p]], stride, nn, d2);
-      int* dst = neighbours.data() + static_cast<std::size_t>(p) * stride;
-      const int m = std::min<int>(stride, static_cast<int>(nn.size()));
-      for (int e = 0; e < m; ++e)
-        dst[e] = (nn[e] >= 0 && static_cast<std::size_t>(nn[e]) < local.size()) ? local[nn[e]] : -1;
-    }
-    if (progress_) {
-      pcl_ipd::Progress pr;
-      pr.stage = "neighbours";
-      pr.done = static_cast<std::size_t>(end);
-      pr.total = static_cast<std::size_t>(n);
-      cancelled = !progress_(pr);
+      for (int p = begin; p < end; ++p) {
+        pcl::Indices nn;
+        std::vector<float> d2;
+        tree_->nearestKSearch((*input_)[usable_[p]], stride + 1, nn, d2);
+        int* dst = neighbours.data() + static_cast<std::size_t>(p) * stride;
+        int m = 0;
+        for (std::size_t e = 0; e < nn.size() && m < stride; ++e) {
+          const int q =
+              (nn[e] >= 0 && static_cast<std::size_t>(nn[e]) < local.size()) ? local[nn[e]] : -1;
+          if (q != p) dst[m++] = q; // the engine ignores -1 entries
+        }
+      }
+      if (progress_) {
+        pcl_ipd::Progress pr;
+        pr.stage = "neighbours";
+        pr.done = static_cast<std::size_t>(end);
+        pr.total = static_cast<std::size_t>(n);
+        cancelled = !progress_(pr);
+      }
     }
   }
   const double neighbour_time =

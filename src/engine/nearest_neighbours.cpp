@@ -1,0 +1,174 @@
+// Exact kNN on a k-d tree of the points themselves. PCL's FLANN path costs a heap-allocated
+// result per query and a copy of the cloud per tree; this one writes straight into the flat
+// lists the engine reads, and visits the queries in tree order so that consecutive queries hit
+// the same leaves in cache.
+#include <pcl_ipd/engine/nearest_neighbours.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+
+namespace pcl_ipd {
+namespace {
+
+// Small leaves keep the scans short; below ~8 the extra descent costs more than it saves.
+constexpr int kLeafSize = 10;
+// Queries between two progress reports.
+constexpr int kChunk = 16384;
+
+struct Node {
+  double split = 0;
+  int dim = -1; ///< -1: leaf over sorted positions [a, b); else children a (low) and b (high)
+  int a = 0, b = 0;
+};
+
+struct Hit {
+  double d2;
+  int index;
+  bool operator<(const Hit& o) const { return d2 < o.d2 || (d2 == o.d2 && index < o.index); }
+};
+
+class KdTree {
+public:
+  explicit KdTree(const std::vector<Eigen::Vector3d>& points) : order_(points.size()) {
+    std::iota(order_.begin(), order_.end(), 0);
+    nodes_.reserve(2 * points.size() / kLeafSize + 2);
+    if (!points.empty()) build(points, 0, static_cast<int>(points.size()));
+    sorted_.resize(points.size());
+    for (std::size_t s = 0; s < order_.size(); ++s) sorted_[s] = points[order_[s]];
+  }
+
+  /// Point indices in leaf order: neighbouring entries are close in space.
+  const std::vector<int>& order() const { return order_; }
+
+  /// The k nearest points to sorted position s other than itself, into hits (size k), sorted.
+  int query(int s, int k, Hit* hits) const {
+    Query q{sorted_[s], order_[s], k, hits, 0};
+    double offset[3] = {0, 0, 0};
+    search(0, 0.0, offset, q);
+    return q.count;
+  }
+
+private:
+  struct Query {
+    Eigen::Vector3d p;
+    int self;
+    int k;
+    Hit* hits;
+    int count;
+    double worst() const {
+      return count < k ? std::numeric_limits<double>::infinity() : hits[k - 1].d2;
+    }
+  };
+
+  int build(const std::vector<Eigen::Vector3d>& pts, int begin, int end) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.emplace_back();
+    Eigen::Vector3d lo = pts[order_[begin]], hi = lo;
+    for (int s = begin + 1; s < end; ++s) {
+      lo = lo.cwiseMin(pts[order_[s]]);
+      hi = hi.cwiseMax(pts[order_[s]]);
+    }
+    int dim = 0;
+    (hi - lo).maxCoeff(&dim);
+    if (end - begin <= kLeafSize || !(hi[dim] > lo[dim])) {
+      // Coincident points cannot be split in space; one leaf holds them all.
+      nodes_[id].a = begin;
+      nodes_[id].b = end;
+      return id;
+    }
+    const int mid = begin + (end - begin) / 2;
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](int u, int v) {
+                       return pts[u][dim] < pts[v][dim] || (pts[u][dim] == pts[v][dim] && u < v);
+                     });
+    const double split = pts[order_[mid]][dim];
+    const int low = build(pts, begin, mid);
+    const int high = build(pts, mid, end);
+    nodes_[id].split = split;
+    nodes_[id].dim = dim;
+    nodes_[id].a = low;
+    nodes_[id].b = high;
+    return id;
+  }
+
+  // `offset` holds, per axis, how far p lies outside the node's cell along that axis (as far as
+  // the splits above tell); `min_d2` is their sum of squares, a lower bound on any distance in
+  // the node.
+  void search(int id, double min_d2, double* offset, Query& q) const {
+    const Node& node = nodes_[id];
+    if (node.dim < 0) {
+      for (int s = node.a; s < node.b; ++s) {
+        const int index = order_[s];
+        if (index == q.self) continue;
+        const Hit h{(sorted_[s] - q.p).squaredNorm(), index};
+        if (q.count == q.k && !(h < q.hits[q.k - 1])) continue;
+        int at = q.count < q.k ? q.count++ : q.k - 1;
+        while (at > 0 && h < q.hits[at - 1]) {
+          q.hits[at] = q.hits[at - 1];
+          --at;
+        }
+        q.hits[at] = h;
+      }
+      return;
+    }
+    const double diff = q.p[node.dim] - node.split;
+    const int near = diff < 0 ? node.a : node.b;
+    const int far = diff < 0 ? node.b : node.a;
+    search(near, min_d2, offset, q);
+    const double old = offset[node.dim];
+    const double far_d2 = min_d2 - old * old + diff * diff;
+    // Strict: a subtree that can only tie the k-th distance is skipped, which keeps clouds of
+    // many coincident points linear instead of quadratic.
+    if (far_d2 < q.worst()) {
+      offset[node.dim] = diff;
+      search(far, far_d2, offset, q);
+      offset[node.dim] = old;
+    }
+  }
+
+  std::vector<int> order_;
+  std::vector<Eigen::Vector3d> sorted_;
+  std::vector<Node> nodes_;
+};
+
+} // namespace
+
+bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
+                       std::vector<int>& neighbours, const ProgressCallback& progress) {
+  const int n = static_cast<int>(points.size());
+  k = std::max(k, 0);
+  neighbours.assign(static_cast<std::size_t>(n) * k, -1);
+  if (n == 0 || k == 0) return true;
+  const KdTree tree(points);
+  const std::vector<int>& order = tree.order();
+  bool cancelled = false;
+  for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
+    const int end = std::min(n, begin + kChunk);
+#ifdef _OPENMP
+#pragma omp parallel
+#endif
+    {
+      std::vector<Hit> hits(k);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+      for (int s = begin; s < end; ++s) {
+        const int found = tree.query(s, k, hits.data());
+        int* dst = neighbours.data() + static_cast<std::size_t>(order[s]) * k;
+        for (int e = 0; e < found; ++e) dst[e] = hits[e].index;
+      }
+    }
+    if (progress) {
+      Progress pr;
+      pr.stage = "neighbours";
+      pr.done = static_cast<std::size_t>(end);
+      pr.total = static_cast<std::size_t>(n);
+      cancelled = !progress(pr);
+    }
+  }
+  return !cancelled;
+}
+
+} // namespace pcl_ipd

@@ -1,0 +1,104 @@
+// The engine's own kNN against brute force, on the clouds that break search structures:
+// duplicates, flat and collinear sets, clusters far apart, fewer points than k.
+#include <pcl_ipd/engine/nearest_neighbours.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+double uniform(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+// Squared distances of the brute-force k nearest, sorted. Exact ties at the k-th distance may
+// pick a different point, so distances (not indices) are what must agree.
+std::vector<double> bruteDistances(const std::vector<Vec>& pts, int p, int k) {
+  std::vector<double> d;
+  for (int q = 0; q < static_cast<int>(pts.size()); ++q)
+    if (q != p) d.push_back((pts[q] - pts[p]).squaredNorm());
+  std::sort(d.begin(), d.end());
+  d.resize(std::min<std::size_t>(d.size(), static_cast<std::size_t>(k)));
+  return d;
+}
+
+void expectExact(const std::vector<Vec>& pts, int k) {
+  std::vector<int> nn;
+  ASSERT_TRUE(pcl_ipd::nearestNeighbours(pts, k, nn));
+  ASSERT_EQ(nn.size(), pts.size() * static_cast<std::size_t>(k));
+  for (int p = 0; p < static_cast<int>(pts.size()); ++p) {
+    const std::vector<double> want = bruteDistances(pts, p, k);
+    const int* list = nn.data() + static_cast<std::size_t>(p) * k;
+    for (int e = 0; e < k; ++e) {
+      if (e >= static_cast<int>(want.size())) {
+        EXPECT_EQ(list[e], -1) << "point " << p << " entry " << e;
+        continue;
+      }
+      ASSERT_GE(list[e], 0) << "point " << p << " entry " << e;
+      EXPECT_NE(list[e], p);
+      EXPECT_EQ((pts[list[e]] - pts[p]).squaredNorm(), want[e]) << "point " << p << " entry " << e;
+      for (int f = 0; f < e; ++f) EXPECT_NE(list[f], list[e]) << "point " << p << " repeats";
+    }
+  }
+}
+
+TEST(NearestNeighbours, MatchesBruteForceOnRandomClouds) {
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<Vec> pts(300 + 200 * trial);
+    for (Vec& v : pts) v = Vec(uniform(rng), uniform(rng), uniform(rng)) * (1 + trial * 100);
+    expectExact(pts, 30);
+  }
+}
+
+TEST(NearestNeighbours, FlatCollinearDuplicatedAndClustered) {
+  std::mt19937_64 rng(3);
+  std::vector<Vec> flat(500), line(200), dup, clusters;
+  for (Vec& v : flat) v = Vec(uniform(rng), uniform(rng), 0);
+  for (Vec& v : line) v = Vec(uniform(rng), 0, 0);
+  for (int i = 0; i < 120; ++i) dup.push_back(Vec(i % 7, 0, i % 3)); // many exact copies
+  for (int i = 0; i < 400; ++i)
+    clusters.push_back(Vec(uniform(rng), uniform(rng), uniform(rng)) +
+                       (i % 2 ? 1e6 : 0) * Vec::Ones());
+  expectExact(flat, 30);
+  expectExact(line, 20);
+  expectExact(dup, 35);
+  expectExact(clusters, 30);
+}
+
+TEST(NearestNeighbours, FewerPointsThanKArePadded) {
+  expectExact({Vec(0, 0, 0), Vec(1, 0, 0), Vec(0, 1, 0)}, 5);
+  std::vector<int> nn;
+  EXPECT_TRUE(pcl_ipd::nearestNeighbours({}, 30, nn));
+  EXPECT_TRUE(nn.empty());
+}
+
+TEST(NearestNeighbours, RepeatedRunsAgree) {
+  std::mt19937_64 rng(5);
+  std::vector<Vec> pts(40000);
+  for (Vec& v : pts) v = Vec(uniform(rng), uniform(rng), uniform(rng));
+  std::vector<int> a, b;
+  ASSERT_TRUE(pcl_ipd::nearestNeighbours(pts, 30, a));
+  ASSERT_TRUE(pcl_ipd::nearestNeighbours(pts, 30, b));
+  EXPECT_EQ(a, b);
+}
+
+TEST(NearestNeighbours, CancelStopsAtAChunk) {
+  std::vector<Vec> pts(50000);
+  for (int i = 0; i < 50000; ++i) pts[i] = Vec(i % 100, i / 100 % 100, i / 10000);
+  int calls = 0;
+  std::vector<int> nn;
+  EXPECT_FALSE(pcl_ipd::nearestNeighbours(pts, 10, nn, [&](const pcl_ipd::Progress& p) {
+    EXPECT_STREQ(p.stage, "neighbours");
+    return ++calls < 2;
+  }));
+  EXPECT_EQ(calls, 2);
+}
+
+} // namespace

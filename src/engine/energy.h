@@ -17,6 +17,15 @@ double seedEnergy(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eige
 double candidateEnergy(const Eigen::Vector3d& pi, const Eigen::Vector3d& pj,
                        const Eigen::Vector3d& pg, EnergyMode mode);
 
+/// What an edge ranks candidate g by, from one cross product: the hot loop of the growth.
+struct CandidateMeasure {
+  double energy;          ///< candidateEnergy()
+  double sin_min_angle;   ///< sinMinAngle()
+  Eigen::Vector3d normal; ///< unit normal of (pi, pj, pg); zero when degenerate
+};
+CandidateMeasure measureCandidate(const Eigen::Vector3d& pi, const Eigen::Vector3d& pj,
+                                  const Eigen::Vector3d& pg, EnergyMode mode);
+
 /// Sine of the smallest angle of triangle abc (0 for a degenerate one).
 double sinMinAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 

@@ -20,7 +20,7 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       cos_surface_deviation_(std::cos(params.max_surface_deviation)),
       cos_preferred_fold_(std::cos(params.preferred_max_fold)),
       mesh_(static_cast<int>(cloud.pos.size())),
-      grid_(std::max(1.0, cloud.median_reach), 2 * cloud.usable_count),
+      grid_(std::max(1.0, cloud.median_reach) * 2.0 / 3.2, 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
       mark_(cloud.pos.size(), 0) {
   // About two triangles per point (Euler); reserving spares the large copies of regrowth.
@@ -190,10 +190,11 @@ void Grower::processEdge(int i, int j) {
   const auto consider = [&](int g) {
     if (g < 0 || g == i || g == j || g == k || mark_[g] == mark_now_) return;
     mark_[g] = mark_now_;
-    if (mesh_.kind(g) == VertexKind::Fixed || !region.contains(pos_[g])) return;
-    if (!wellShaped(i, j, g)) return;
-    const int tier = triangleNormal(i, j, g).dot(nij) < cos_preferred_fold_ ? 1 : 0;
-    candidates_.push_back({candidateEnergy(pos_[i], pos_[j], pos_[g], params_.energy), g, tier});
+    if (!region.contains(pos_[g]) || mesh_.kind(g) == VertexKind::Fixed) return;
+    const CandidateMeasure m = measureCandidate(pos_[i], pos_[j], pos_[g], params_.energy);
+    if (!(m.sin_min_angle >= sin_min_angle_)) return;
+    const int tier = m.normal.dot(nij) < cos_preferred_fold_ ? 1 : 0;
+    candidates_.push_back({m.energy, g, tier});
   };
   consider(mesh_.frontIn(i));
   consider(mesh_.frontOut(j));

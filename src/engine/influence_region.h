@@ -25,10 +25,14 @@ struct InfluenceRegion {
 
   bool contains(const Eigen::Vector3d& x) const {
     const Eigen::Vector3d d = x - pi;
+    if (!(n2.dot(d) >= -eps && n3.dot(x - pj) >= -eps)) return false;
+    // F1 as a wedge: ahead - cos_fold * |(ahead, up)| > eps, decided without a square root
+    // because this runs for every neighbour of every edge.
     const double ahead = n1.dot(d), up = nij.dot(d);
-    // Coordinates are normalised (spacing 1), so the plain root cannot overflow; hypot is slow.
-    return ahead - cos_fold * std::sqrt(ahead * ahead + up * up) > eps && n2.dot(d) >= -eps &&
-           n3.dot(x - pj) >= -eps;
+    const double r2 = ahead * ahead + up * up;
+    const double need = ahead - eps; // must exceed cos_fold * r
+    if (cos_fold >= 0) return need > 0 && need * need > cos_fold * cos_fold * r2;
+    return need > 0 || cos_fold * cos_fold * r2 > need * need;
   }
 };
 

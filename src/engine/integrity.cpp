@@ -104,6 +104,28 @@ bool rayInCorner(const Vec& v, const Vec& x, const Vec& u1, const Vec& u2, doubl
   return e1.cross(d).dot(n) >= -ang * e1.norm() * ld && d.cross(e2).dot(n) >= -ang * e2.norm() * ld;
 }
 
+// The vertices of `b` other than those listed in `skip` lie on one side of a's plane, each
+// farther than `tol` from it.
+bool strictlyOneSide(const Vec a[3], const Vec b[3], const int skip[3], int skipped, double tol) {
+  const Vec n = (a[1] - a[0]).cross(a[2] - a[0]);
+  const double len = n.norm();
+  if (!(len > 0)) return false;
+  int above = 0, below = 0;
+  for (int v = 0; v < 3; ++v) {
+    bool listed = false;
+    for (int s = 0; s < skipped; ++s) listed = listed || skip[s] == v;
+    if (listed) continue;
+    const double d = n.dot(b[v] - a[0]) / len;
+    if (d > tol)
+      ++above;
+    else if (d < -tol)
+      ++below;
+    else
+      return false;
+  }
+  return above == 0 || below == 0;
+}
+
 } // namespace
 
 bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
@@ -125,6 +147,11 @@ bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
   }
 
   if (shared >= 3) return true;
+  // Separating planes: when the unshared vertices of one triangle all lie clearly on one side of
+  // the other's plane, the two can meet only in what they share. On curved or noisy surfaces
+  // this settles almost every neighbour pair before the exact edge tests below.
+  if (strictlyOneSide(tp, up, us, shared, tol) || strictlyOneSide(up, tp, ts, shared, tol))
+    return false;
   if (shared == 2) {
     // Planes through a common edge meet only there unless they coincide and fold over.
     const int tc = 3 - ts[0] - ts[1], uc = 3 - us[0] - us[1];

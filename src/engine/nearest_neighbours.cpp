@@ -13,7 +13,7 @@ namespace pcl_ipd {
 namespace {
 
 // Small leaves keep the scans short; below ~8 the extra descent costs more than it saves.
-constexpr int kLeafSize = 10;
+constexpr int kLeafSize = 12;
 // Queries between two progress reports.
 constexpr int kChunk = 16384;
 

@@ -31,7 +31,7 @@ TriangleGrid::TriangleGrid(double base, std::size_t expected) {
   double cell = base;
   for (Level& l : levels_) {
     l.cell = cell;
-    cell *= 4;
+    cell *= 2;
   }
 }
 
@@ -68,8 +68,8 @@ void TriangleGrid::insert(int id, const Eigen::Vector3d& a, const Eigen::Vector3
   head_[slot] = static_cast<int>(nodes_.size()) - 1;
 }
 
-void TriangleGrid::take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                        std::vector<int>& ids) {
+inline void TriangleGrid::take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                               std::vector<int>& ids) {
   if (stamp_[id] == now_) return;
   stamp_[id] = now_;
   const Box& b = boxes_[id];

@@ -25,7 +25,7 @@ public:
   void query(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& ids);
 
 private:
-  static constexpr int kLevels = 12;
+  static constexpr int kLevels = 24;
   struct Node {
     int id;
     int next;
@@ -36,7 +36,8 @@ private:
   };
   std::size_t bucket(int level, std::int64_t x, std::int64_t y, std::int64_t z) const;
   std::int64_t cellOf(double v, int level) const;
-  void take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& ids);
+  inline void take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                   std::vector<int>& ids);
 
   std::size_t mask_;
   std::vector<int> head_;

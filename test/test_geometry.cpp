@@ -189,8 +189,8 @@ TEST(Neighbourhood, DuplicatesNonFiniteAndScale) {
   for (int p = 0; p < n; ++p)
     for (int q = 0; q < n; ++q) lists.push_back(q); // everyone, self included
   EngineInput in;
-  in.points = &pts;
-  in.neighbours = &lists;
+  in.points = pts;
+  in.neighbours = lists;
   in.stride = n;
   PreparedCloud c;
   std::string why;
@@ -210,8 +210,8 @@ TEST(Neighbourhood, TooFewPoints) {
   std::vector<Vec> pts{Vec(0, 0, 0), Vec(0, 0, 0), Vec(1, 0, 0)};
   std::vector<int> lists{1, 2, 0, 2, 0, 1};
   EngineInput in;
-  in.points = &pts;
-  in.neighbours = &lists;
+  in.points = pts;
+  in.neighbours = lists;
   in.stride = 2;
   PreparedCloud c;
   std::string why;

@@ -20,7 +20,8 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       cos_surface_deviation_(std::cos(params.max_surface_deviation)),
       cos_preferred_fold_(std::cos(params.preferred_max_fold)),
       mesh_(static_cast<int>(cloud.pos.size())),
-      grid_(std::max(1.0, cloud.median_reach) * 2.0 / 3.2, 2 * cloud.usable_count),
+      // Finest grid cells of about two spacings, a triangle's size: a query then visits few cells.
+      grid_(0.625 * std::max(1.0, cloud.median_reach), 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
       mark_(cloud.pos.size(), 0) {
   // About two triangles per point (Euler); reserving spares the large copies of regrowth.

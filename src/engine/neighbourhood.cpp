@@ -31,9 +31,9 @@ bool finite(const Eigen::Vector3d& v) {
 // repeated).
 template <class F>
 void forEachListed(const EngineInput& in, const std::vector<char>& usable, int p, F&& f) {
-  const auto& pts = *in.points;
+  const auto& pts = in.points;
   const int n = static_cast<int>(pts.size());
-  const int* list = in.neighbours->data() + static_cast<std::size_t>(p) * in.stride;
+  const int* list = in.neighbours.data() + static_cast<std::size_t>(p) * in.stride;
   for (int e = 0; e < in.stride; ++e) {
     const int q = list[e];
     if (q < 0 || q >= n || q == p || !usable[q]) continue;
@@ -55,7 +55,7 @@ void collect(const EngineInput& in, const std::vector<char>& usable, int p,
 
 double medianNearestDistance(const EngineInput& in, const std::vector<char>& usable) {
   std::vector<double> d;
-  const int n = static_cast<int>(in.points->size());
+  const int n = static_cast<int>(in.points.size());
   for (int p = 0; p < n; ++p) {
     if (!usable[p]) continue;
     double nearest = std::numeric_limits<double>::infinity();
@@ -90,7 +90,7 @@ Eigen::Vector3d planeNormal(const PreparedCloud& c, int p) {
 } // namespace
 
 bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message) {
-  const auto& pts = *in.points;
+  const auto& pts = in.points;
   const int n = static_cast<int>(pts.size());
   out = PreparedCloud();
   out.usable.assign(n, 0);
@@ -133,10 +133,10 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   for (int p = 0; p < n; ++p)
     if (out.usable[p]) out.pos[p] = (pts[p] - out.centre) * scale;
 
-  if (in.normals && static_cast<int>(in.normals->size()) == n) {
+  if (static_cast<int>(in.normals.size()) == n) {
     out.normals.assign(n, Eigen::Vector3d::Zero());
     for (int p = 0; p < n; ++p) {
-      const Eigen::Vector3d& v = (*in.normals)[p];
+      const Eigen::Vector3d& v = in.normals[p];
       const double len = v.norm();
       if (finite(v) && len > 1e-12) out.normals[p] = v / len;
     }

@@ -2,7 +2,7 @@
 // Spatial index of triangle bounding boxes, so that a new triangle is tested only against the
 // triangles near it (integrity test, paper §III.D).
 //
-// A loose multi-level grid: level L has cells of base * 4^L, a triangle lives in exactly one cell
+// A loose multi-level grid: level L has cells of base * 2^L, a triangle lives in exactly one cell
 // (the one holding its box's low corner) of the finest level whose cell is at least as large as
 // the box. Sparse scans (LiDAR rings, outliers) then cost a few coarse cells, not a list scan.
 

@@ -96,24 +96,24 @@ std::string validateParameters(const Parameters& p) {
   return why.str();
 }
 
-Result triangulate(const EngineInput& input, const Parameters& params,
-                   const EngineCallbacks& callbacks) {
+Result triangulate(EngineInput input, const Parameters& params, const EngineCallbacks& callbacks) {
   Result r;
   r.message = validateParameters(params);
   if (!r.message.empty()) return r;
-  if (!input.points || !input.neighbours || input.stride < 0 ||
-      input.neighbours->size() < input.points->size() * static_cast<std::size_t>(input.stride)) {
+  if (input.stride < 0 ||
+      input.neighbours.size() < input.points.size() * static_cast<std::size_t>(input.stride)) {
     r.message = "inconsistent engine input (neighbour lists do not match the points)";
     return r;
   }
-  r.states.assign(input.points->size(), PointState::None);
-  r.part_ids.assign(input.points->size(), -1);
+  r.states.assign(input.points.size(), PointState::None);
+  r.part_ids.assign(input.points.size(), -1);
 
   auto t0 = Clock::now();
   detail::PreparedCloud cloud;
   Parameters p = params;
   p.up.normalize();
   const bool prepared = detail::prepareCloud(input, p.k_nearest, cloud, r.message);
+  input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
   r.mean_spacing = cloud.spacing;
   r.times.preparation = since(t0);
@@ -140,6 +140,10 @@ Result triangulate(const EngineInput& input, const Parameters& params,
   t0 = Clock::now();
   r.cancelled = grower.cancelled();
   const auto& mesh = grower.mesh();
+  std::size_t alive = 0;
+  for (std::size_t t = 0; t < mesh.triangles().size(); ++t)
+    alive += mesh.alive(static_cast<int>(t));
+  r.triangles.reserve(alive); // exact: this is where the run's memory peaks
   for (std::size_t t = 0; t < mesh.triangles().size(); ++t)
     if (mesh.alive(static_cast<int>(t))) r.triangles.push_back(mesh.triangles()[t]);
   fillStates(cloud, mesh, r.cancelled, r);

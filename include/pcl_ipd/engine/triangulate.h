@@ -13,12 +13,14 @@ namespace pcl_ipd {
 /// neighbours holds, for point p, the entries [p*stride, (p+1)*stride): indices of other points,
 /// nearest first; -1 pads short lists, and p itself, out-of-range and repeated entries are
 /// ignored. Lists may be longer than Parameters::k_nearest (the k nearest are used).
+/// triangulate() takes the input by value and frees it once it has its working copy, so moving
+/// the vectors in keeps the peak memory of large clouds down.
 struct EngineInput {
-  const std::vector<Eigen::Vector3d>* points = nullptr;
-  const std::vector<int>* neighbours = nullptr;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> neighbours;
   int stride = 0;
-  /// Optional, same size as points; non-finite or zero entries are ignored.
-  const std::vector<Eigen::Vector3d>* normals = nullptr;
+  /// Optional: empty, or one per point; non-finite or zero entries are ignored.
+  std::vector<Eigen::Vector3d> normals;
 };
 
 /// \brief Hooks into a run.
@@ -28,7 +30,7 @@ struct EngineCallbacks {
 };
 
 /// \brief Run the improved IPD region growing. Never throws on bad geometry; see Result::ok.
-Result triangulate(const EngineInput& input, const Parameters& params,
+Result triangulate(EngineInput input, const Parameters& params,
                    const EngineCallbacks& callbacks = {});
 
 /// \brief Checks the parameters; returns an empty string when they are usable.

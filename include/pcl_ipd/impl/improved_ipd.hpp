@@ -14,6 +14,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <utility>
 
 namespace pcl_ipd {
 namespace detail {
@@ -207,17 +208,15 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     return;
   }
 
-  std::vector<Eigen::Vector3d> normals;
   pcl_ipd::EngineInput in;
-  in.points = &points;
-  in.neighbours = &neighbours;
+  in.points = std::move(points);
+  in.neighbours = std::move(neighbours);
   in.stride = stride;
   if constexpr (pcl::traits::has_normal_v<PointInT>) {
     if (params_.use_input_normals) {
-      normals.resize(n);
+      in.normals.resize(n);
       for (int p = 0; p < n; ++p)
-        normals[p] = (*input_)[usable_[p]].getNormalVector3fMap().template cast<double>();
-      in.normals = &normals;
+        in.normals[p] = (*input_)[usable_[p]].getNormalVector3fMap().template cast<double>();
     }
   }
   pcl_ipd::EngineCallbacks callbacks;
@@ -228,7 +227,7 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     callbacks.observer = mapped.get();
   }
 
-  pcl_ipd::Result result = pcl_ipd::triangulate(in, params_, callbacks);
+  pcl_ipd::Result result = pcl_ipd::triangulate(std::move(in), params_, callbacks);
   const auto out_start = std::chrono::steady_clock::now();
 
   for (const auto& w : result.warnings) PCL_WARN("[pcl::%s::reconstruct] %s.\n", name, w.c_str());

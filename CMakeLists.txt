@@ -53,6 +53,10 @@ if(OpenMP_CXX_FOUND)
 endif()
 set_target_properties(pcl_ipd PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
+# Before any add_subdirectory: bench/ and apps/ register smoke tests too.
+if(PCL_IPD_BUILD_TESTS)
+  enable_testing()
+endif()
 if(PCL_IPD_BUILD_APPS)
   add_subdirectory(apps)
 endif()
@@ -60,7 +64,6 @@ if(PCL_IPD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(PCL_IPD_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(test)
 endif()
 

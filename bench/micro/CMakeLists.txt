@@ -20,10 +20,6 @@ target_link_libraries(pcl_ipd_microbench PRIVATE pcl_ipd::pcl_ipd pcl_search
 target_compile_options(pcl_ipd_microbench PRIVATE ${PCL_IPD_WARNINGS})
 
 if(PCL_IPD_BUILD_TESTS)
-  # The top level enables testing only after bench/ has been read, so this directory and its
-  # parent must do it themselves, or ctest never reaches this test.
-  enable_testing()
-  set(CMAKE_TESTING_ENABLED ON PARENT_SCOPE)
   # A smoke test: the fast benchmarks run a few iterations each, so a broken fixture or an
   # engine change that makes them fail shows up in ctest. No timing is checked.
   add_test(NAME microbench_smoke

@@ -4,6 +4,8 @@
 
 #include "engine/neighbourhood.h"
 
+#include <pcl_ipd/engine/nearest_neighbours.h>
+
 #include <benchmark/benchmark.h>
 
 #include <pcl/search/kdtree.h>
@@ -76,6 +78,29 @@ BENCHMARK(BM_KdTreeKnnQuery)
     ->Args({100000, kEngineK})
     ->ArgNames({"n", "k"})
     ->Unit(benchmark::kMicrosecond);
+
+// The engine's own k-d tree (what pcl::ImprovedIPD uses when no search method is set): build
+// and all queries, on however many OpenMP threads the machine gives.
+void BM_EngineKnnAll(benchmark::State& state) {
+  const auto& points = spherePoints(static_cast<std::size_t>(state.range(0)));
+  const int k = static_cast<int>(state.range(1));
+  std::vector<int> lists;
+  for (auto _ : state) {
+    const bool ok = pcl_ipd::nearestNeighbours(points, k, lists);
+    benchmark::DoNotOptimize(ok);
+    benchmark::DoNotOptimize(lists.data());
+    benchmark::ClobberMemory();
+  }
+  const auto queries = state.iterations() * static_cast<std::int64_t>(points.size());
+  state.SetItemsProcessed(queries);
+  state.counters["per_query"] = benchmark::Counter(
+      static_cast<double>(queries), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_EngineKnnAll)
+    ->Args({100000, kWrapperStride})
+    ->ArgNames({"n", "k"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Duplicates, spacing, normalisation, sorted and trimmed lists, kNN radii and plane fits: the
 // engine's "preparation" stage on lists of stride k + 5.

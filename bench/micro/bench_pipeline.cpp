@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <utility>
 
 namespace pcl_ipd_microbench {
 namespace {
@@ -16,7 +17,10 @@ void BM_Triangulate(benchmark::State& state) {
   double preparation = 0, growth = 0, holes = 0, output = 0;
   std::size_t triangles = 0;
   for (auto _ : state) {
-    const pcl_ipd::Result r = pcl_ipd::triangulate(in, params);
+    state.PauseTiming(); // the engine consumes its input: copy it outside the clock
+    pcl_ipd::EngineInput copy = in;
+    state.ResumeTiming();
+    const pcl_ipd::Result r = pcl_ipd::triangulate(std::move(copy), params);
     if (!r.ok) {
       state.SkipWithError(r.message.c_str());
       break;

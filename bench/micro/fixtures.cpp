@@ -91,8 +91,8 @@ const std::vector<int>& sphereNeighbours(std::size_t n) {
 
 pcl_ipd::EngineInput engineInput(std::size_t n) {
   pcl_ipd::EngineInput in;
-  in.points = &spherePoints(n);
-  in.neighbours = &sphereNeighbours(n);
+  in.points = spherePoints(n);
+  in.neighbours = sphereNeighbours(n);
   in.stride = kWrapperStride;
   return in;
 }

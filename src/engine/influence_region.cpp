@@ -9,11 +9,13 @@ namespace pcl_ipd {
 namespace detail {
 namespace {
 
-// Angle between u and v seen along n (both projected onto the plane normal to n).
-double projectedAngle(const Eigen::Vector3d& u, const Eigen::Vector3d& v,
-                      const Eigen::Vector3d& n) {
+// Orders the angles between u and v seen along n (both projected onto the plane normal to n):
+// minus the cosine grows with the angle over [0, pi], and needs no atan2.
+double projectedAngleKey(const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                         const Eigen::Vector3d& n) {
   const Eigen::Vector3d a = u - u.dot(n) * n, b = v - v.dot(n) * n;
-  return std::atan2(a.cross(b).norm(), a.dot(b));
+  const double len2 = a.squaredNorm() * b.squaredNorm();
+  return len2 > 0 ? -a.dot(b) / std::sqrt(len2) : -1.0; // a zero projection: angle 0
 }
 
 // Renewal at `apex`: among its other edges those in front of F1 and inside `face`, the one
@@ -28,7 +30,7 @@ bool renewal(const MeshState& mesh, const std::vector<Eigen::Vector3d>& pos, int
     if (h == other) return;
     const Eigen::Vector3d d = pos[h] - pa;
     if (r.n1.dot(pos[h] - r.pi) <= r.eps || face.dot(d) <= r.eps) return;
-    const double a = projectedAngle(along, d, nij);
+    const double a = projectedAngleKey(along, d, nij);
     if (a < best) {
       best = a;
       towards = d;

@@ -47,23 +47,29 @@ void collect(const EngineInput& in, const std::vector<char>& usable, int p,
              std::vector<Entry>& out) {
   out.clear();
   forEachListed(in, usable, p, [&](double d2, int q) { out.push_back({d2, q}); });
-  std::sort(out.begin(), out.end());
+  // The engine's own kNN delivers sorted lists already.
+  if (!std::is_sorted(out.begin(), out.end())) std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end(),
                         [](const Entry& a, const Entry& b) { return a.index == b.index; }),
             out.end());
 }
 
 double medianNearestDistance(const EngineInput& in, const std::vector<char>& usable) {
-  std::vector<double> d;
   const int n = static_cast<int>(in.points.size());
+  std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
   for (int p = 0; p < n; ++p) {
     if (!usable[p]) continue;
-    double nearest = std::numeric_limits<double>::infinity();
     forEachListed(in, usable, p, [&](double d2, int) {
-      if (d2 > 0 && d2 < nearest) nearest = d2;
+      if (d2 > 0 && d2 < nearest[p]) nearest[p] = d2;
     });
-    if (nearest < std::numeric_limits<double>::infinity()) d.push_back(std::sqrt(nearest));
   }
+  std::vector<double> d;
+  d.reserve(n);
+  for (const double d2 : nearest)
+    if (d2 < std::numeric_limits<double>::infinity()) d.push_back(std::sqrt(d2));
   if (d.empty()) return 0;
   auto mid = d.begin() + d.size() / 2;
   std::nth_element(d.begin(), mid, d.end());
@@ -102,18 +108,24 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     return false;
   }
 
-  // Lower index wins, so the choice of the surviving copy is deterministic.
+  // Lower index wins, so the choice of the surviving copy is deterministic. Decided on the
+  // finite points before any is dropped, so that points can be judged in parallel.
   const double dup2 = std::pow(kDuplicateRelativeDistance * out.spacing, 2);
+  std::vector<char> copy(n, 0);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
   for (int p = 0; p < n; ++p) {
     if (!out.usable[p]) continue;
-    bool copy = false;
-    forEachListed(in, out.usable, p,
-                  [&](double d2, int q) { copy = copy || (d2 <= dup2 && q < p); });
-    if (copy) {
+    bool c = false;
+    forEachListed(in, out.usable, p, [&](double d2, int q) { c = c || (d2 <= dup2 && q < p); });
+    copy[p] = c;
+  }
+  for (int p = 0; p < n; ++p)
+    if (copy[p]) {
       out.usable[p] = 0;
       ++out.duplicates;
     }
-  }
 
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
   Eigen::Vector3d hi = -lo;

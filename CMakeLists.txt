@@ -54,6 +54,10 @@ set_target_properties(pcl_ipd PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${
 if(PCL_IPD_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+if(PCL_IPD_BUILD_TESTS OR PCL_IPD_BUILD_BENCH)
+  # The tests' mesh checker and shape samplers; the bench reports quality with the same code.
+  add_subdirectory(test/support)
+endif()
 if(PCL_IPD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -1,14 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The checker and samplers are independent of the library: tests must not share its bugs.
-add_library(pcl_ipd_test_support STATIC
-  support/mesh_checker.cpp
-  support/shapes.cpp
-  support/mesh_io.cpp)
-target_include_directories(pcl_ipd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(pcl_ipd_test_support SYSTEM PUBLIC ${EIGEN_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
-target_compile_options(pcl_ipd_test_support PRIVATE ${PCL_IPD_WARNINGS})
+# pcl_ipd_test_support (checker, samplers, mesh readers) is defined in support/, which the top
+# level adds for the benchmark as well.
 
 set(PCL_IPD_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(PCL_IPD_DEMO_DATA_DIR "${PROJECT_SOURCE_DIR}/data")

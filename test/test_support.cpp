@@ -564,6 +564,35 @@ TEST(Shapes, NonUniformDensityRatio) {
   EXPECT_LT(ratio, 4.5);
 }
 
+TEST(Shapes, DistanceVanishesOnTheSurfaceAndGrowsAlongTheNormal) {
+  for (const auto& [name, sampler] : samplers()) {
+    const Sample s = sampler(2000, 11);
+    ASSERT_TRUE(s.distance) << name;
+    const double step = 0.5 * meanSpacing(s.points);
+    // The blended tori's distance is first-order only, and only in the blend regions.
+    const double rel = name.rfind("genus", 0) == 0 ? 0.05 : 1e-9;
+    for (const Vec3& p : s.points) {
+      ASSERT_LT(s.distance(p), 1e-9) << name;
+      ASSERT_NEAR(s.distance(p + step * s.outward(p)), step, rel * step) << name;
+    }
+  }
+  EXPECT_NEAR(sphere(500, 1, 2.0, Vec3(1, 0, 0)).distance(Vec3(1, 0, 5)), 3.0, 1e-12);
+  EXPECT_NEAR(sphere(500, 1).distance(Vec3::Zero()), 1.0, 1e-12);
+  const Sample box = cube(500, 1);
+  EXPECT_NEAR(box.distance(Vec3(1, 1, 0)), std::sqrt(0.5), 1e-12); // nearest: the edge x = y = 0.5
+  EXPECT_NEAR(box.distance(Vec3(0.1, 0, 0)), 0.4, 1e-12);          // inside: nearest face
+  const Sample plane = planeWithHole(500, 1);
+  EXPECT_NEAR(plane.distance(Vec3(0, 0, 0)), 0.35, 1e-12); // hole centre: the rim
+  EXPECT_NEAR(plane.distance(Vec3(2, 0.5, 1)), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(torus(500, 1).distance(Vec3::Zero()), 0.6, 1e-12); // R - r from the axis
+  // Noise moves the points, not the surface.
+  Sample noisy = sphere(1000, 4);
+  addNoise(noisy, 0.5, 2);
+  double max_distance = 0;
+  for (const Vec3& p : noisy.points) max_distance = std::max(max_distance, noisy.distance(p));
+  EXPECT_GT(max_distance, 0.5 * meanSpacing(noisy.points));
+}
+
 TEST(Shapes, NoiseMovesAlongTheNormal) {
   Sample s = sphere(3000, 5);
   const double spacing = meanSpacing(s.points);

@@ -265,6 +265,13 @@ Sample torusChain(const TorusChain& chain, std::size_t n, std::uint64_t seed) {
     chain.eval(p, g);
     return g.norm() > 0 ? Vec3(g.normalized()) : Vec3::UnitZ();
   };
+  // The smooth minimum's gradient is the blend of the tori's unit gradients, so its norm dips
+  // below 1 only inside the blend regions; dividing by it corrects f to first order there.
+  s.distance = [chain](const Vec3& p) {
+    Vec3 g;
+    const double f = std::abs(chain.eval(p, g)), norm = g.norm();
+    return norm > 0 ? f / norm : f;
+  };
   s.genus = chain.count;
   s.name = "genus" + std::to_string(chain.count);
   return s;
@@ -293,6 +300,7 @@ Sample sphere(std::size_t n, std::uint64_t seed, double radius, const Eigen::Vec
   Sample s;
   s.points = thinToCount(cand, n, 4.0 * kPi * radius * radius);
   s.outward = [centre](const Vec3& p) { return Vec3((p - centre).normalized()); };
+  s.distance = [centre, radius](const Vec3& p) { return std::abs((p - centre).norm() - radius); };
   s.name = "sphere";
   return s;
 }
@@ -311,6 +319,9 @@ Sample torus(std::size_t n, std::uint64_t seed, double R, double r) {
   Sample s;
   s.points = thinToCount(cand, n, 4.0 * kPi * kPi * R * r);
   s.outward = [R](const Vec3& p) { return torusNormal(p, R); };
+  s.distance = [R, r](const Vec3& p) {
+    return std::abs(std::hypot(std::hypot(p.x(), p.y()) - R, p.z()) - r);
+  };
   s.genus = 1;
   s.name = "torus";
   return s;
@@ -352,6 +363,11 @@ Sample cube(std::size_t n, std::uint64_t seed, double side) {
   Sample s;
   s.points = thinToCount(cand, n, 6.0 * side * side, edges);
   s.outward = cubeNormal;
+  s.distance = [h](const Vec3& p) {
+    const Vec3 q = p.cwiseAbs() - Vec3::Constant(h); // per axis, how far outside the faces
+    const double outside = q.cwiseMax(0.0).norm();
+    return outside > 0 ? outside : -q.maxCoeff();
+  };
   s.name = "cube";
   return s;
 }
@@ -380,6 +396,14 @@ Sample planeWithHole(std::size_t n, std::uint64_t seed) {
   Sample s;
   s.points = thinToCount(cand, n, 4.0 - kPi * kHole * kHole, boundaries);
   s.outward = [](const Vec3&) { return Vec3::UnitZ(); };
+  s.distance = [hole = kHole](const Vec3& p) {
+    // Nearest point of the region in its plane: into the square, then out of the hole.
+    Eigen::Vector2d q = p.head<2>().cwiseMax(-1.0).cwiseMin(1.0);
+    const double radius = q.norm();
+    if (radius < hole)
+      q = radius > 0 ? Eigen::Vector2d(q * (hole / radius)) : Eigen::Vector2d(hole, 0.0);
+    return std::hypot((p.head<2>() - q).norm(), p.z());
+  };
   s.closed = false;
   s.name = "planeWithHole";
   return s;
@@ -395,6 +419,9 @@ Sample twoSpheres(std::size_t n, std::uint64_t seed) {
   for (const Vec3& p : b.points) s.points.push_back(p + offset);
   s.outward = [offset](const Vec3& p) {
     return Vec3((p - (p.x() < 0 ? -offset : offset)).normalized());
+  };
+  s.distance = [offset](const Vec3& p) {
+    return std::min(std::abs((p + offset).norm() - 1.0), std::abs((p - offset).norm() - 1.0));
   };
   s.components = 2;
   s.name = "twoSpheres";
@@ -429,6 +456,8 @@ Sample thinSlab(std::size_t n, std::uint64_t seed) {
     const Vec3 d = p - slabCore(p, a);
     return d.norm() > 0 ? Vec3(d.normalized()) : Vec3(0.0, 0.0, p.z() < 0 ? -1.0 : 1.0);
   };
+  // The surface is the offset of a convex core, so the distance to it is the core's minus h.
+  s.distance = [h](const Vec3& p) { return std::abs((p - slabCore(p, a)).norm() - h); };
   s.name = "thinSlab";
   return s;
 }
@@ -443,6 +472,7 @@ Sample nonUniformSphere(std::size_t n, std::uint64_t seed) {
   Sample s;
   s.points = thinToCount(cand, n, effective_area, {}, shape, 2.0);
   s.outward = [](const Vec3& p) { return Vec3(p.normalized()); };
+  s.distance = [](const Vec3& p) { return std::abs(p.norm() - 1.0); };
   s.name = "nonUniformSphere";
   return s;
 }

@@ -27,6 +27,11 @@ struct Sample {
   // Unit outward normal of the surface near a point; defined everywhere near the surface, so it can
   // be evaluated at triangle centroids of a reconstruction (see outwardFraction()).
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> outward;
+  // Unsigned distance from any point to the sampled surface (the noise-free one: addNoise() leaves
+  // it unchanged), for measuring how far a reconstruction strays from the truth. Exact for every
+  // sampler except genus2/genus3, whose blended implicit surface has no closed-form distance: there
+  // it is |f| / |grad f|, the first-order estimate, accurate to a few percent within a tube radius.
+  std::function<double(const Eigen::Vector3d&)> distance;
   int genus = 0; // total over all components
   int components = 1;
   bool closed = true;

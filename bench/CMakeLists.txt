@@ -1,10 +1,25 @@
-# pcl_ipd_bench: timings on sampled spheres and given files (not installed).
+# pcl_ipd_bench: ImprovedIPD beside GP3 (and CGAL's advancing front when CGAL is found) on sampled
+# shapes and the shipped data; not installed. scripts/bench.sh runs the published comparison.
 # PCL's io pulls VTK, which needs the MPI look-up cmake/PclIpdDependencies.cmake made; features
-# and surface are for the greedy-projection baseline (--gp3).
+# and surface are for the greedy-projection baseline.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features surface)
 
-add_executable(pcl_ipd_bench pcl_ipd_bench.cpp gp3_baseline.cpp)
-target_link_libraries(pcl_ipd_bench PRIVATE pcl_features pcl_surface)
+# Only bench_methods.cpp and gp3_baseline.cpp include the heavy PCL headers (load_pcd.cpp and
+# machine_info.cpp light ones); the rest see Eigen and the test support only.
+add_executable(pcl_ipd_bench
+  pcl_ipd_bench.cpp
+  bench_options.cpp
+  bench_inputs.cpp
+  load_pcd.cpp
+  mesh_distance.cpp
+  bench_methods.cpp
+  gp3_baseline.cpp
+  bench_child.cpp
+  bench_quality.cpp
+  bench_summary.cpp
+  bench_report.cpp
+  machine_info.cpp)
+target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_test_support pcl_features pcl_surface)
 if(TARGET pcl_ipd_cli_support)
   target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_cli_support)
 else()
@@ -15,3 +30,16 @@ else()
 endif()
 target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd::pcl_ipd pcl_search)
 target_compile_options(pcl_ipd_bench PRIVATE ${PCL_IPD_WARNINGS})
+# The shipped data files are the default inputs.
+set_property(SOURCE bench_inputs.cpp APPEND PROPERTY
+  COMPILE_DEFINITIONS PCL_IPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# CGAL (GPL) stays optional and benchmark-only: cgal_baseline.cmake finds it and, if found, adds
+# the baseline and PCL_IPD_BENCH_HAVE_CGAL to pcl_ipd_bench.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cgal_baseline.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cgal_baseline.cmake)
+  if(CGAL_FOUND AND CGAL_VERSION)
+    set_property(SOURCE machine_info.cpp APPEND PROPERTY
+      COMPILE_DEFINITIONS PCL_IPD_BENCH_CGAL_VERSION="${CGAL_VERSION}")
+  endif()
+endif()

@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
-#include <set>
 #include <utility>
 
 namespace pcl_ipd_bench {
@@ -63,27 +61,6 @@ Gp3Run runGp3(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud) {
   gp3.reconstruct(run.polygons);
   run.mesh_seconds = since(t0);
   return run;
-}
-
-EdgeCounts countEdges(const std::vector<pcl::Vertices>& polygons) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
-  std::set<std::uint32_t> used;
-  for (const auto& p : polygons)
-    for (std::size_t s = 0; s < p.vertices.size(); ++s) {
-      ++directed[{p.vertices[s], p.vertices[(s + 1) % p.vertices.size()]}];
-      used.insert(p.vertices[s]);
-    }
-  EdgeCounts c;
-  c.vertices_used = used.size();
-  for (const auto& [e, n] : directed) {
-    if (e.first > e.second && directed.count({e.second, e.first})) continue; // counted once
-    const auto back = directed.find({e.second, e.first});
-    const int faces = n + (back == directed.end() ? 0 : back->second);
-    if (faces == 1) ++c.boundary;
-    if (faces > 2) ++c.non_manifold;
-    if (faces == 2 && n != 1) ++c.inconsistent; // both faces traverse it the same way
-  }
-  return c;
 }
 
 } // namespace pcl_ipd_bench

@@ -21,11 +21,4 @@ struct Gp3Run {
 /// scaled from the mean spacing: radius 5.5 spacings, mu 2.5, 100 neighbours, 45/10/120 degrees.
 Gp3Run runGp3(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud);
 
-/// Edge topology of a triangle list: edges with one face, with more than two, and interior
-/// edges whose two faces run the same way (inconsistent orientation).
-struct EdgeCounts {
-  std::size_t boundary = 0, non_manifold = 0, inconsistent = 0, vertices_used = 0;
-};
-EdgeCounts countEdges(const std::vector<pcl::Vertices>& polygons);
-
 } // namespace pcl_ipd_bench

@@ -1,0 +1,189 @@
+// The only translation unit of the bench that includes ImprovedIPD and the PCL search headers.
+#include "bench_methods.h"
+
+#include "gp3_baseline.h"
+#ifdef PCL_IPD_BENCH_HAVE_CGAL
+#include "cgal_baseline.h"
+#endif
+
+#include <pcl_ipd/improved_ipd.h>
+
+#include <pcl/search/kdtree.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <utility>
+
+namespace pcl_ipd_bench {
+namespace {
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr toCloud(const std::vector<Eigen::Vector3d>& points) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(points.size());
+  for (const Eigen::Vector3d& p : points)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                   static_cast<float>(p.z())));
+  return cloud;
+}
+
+std::vector<std::array<int, 3>> toTriangles(const std::vector<pcl::Vertices>& polygons) {
+  std::vector<std::array<int, 3>> t;
+  t.reserve(polygons.size());
+  for (const auto& p : polygons) {
+    // Neither method makes anything but triangles; a polygon that is not one is a defect the
+    // checker should see, as a degenerate face, rather than a reason to stop.
+    std::array<int, 3> tri{-1, -1, -1};
+    for (std::size_t s = 0; s < 3 && s < p.vertices.size(); ++s)
+      tri[s] = static_cast<int>(p.vertices[s]);
+    t.push_back(tri);
+  }
+  return t;
+}
+
+class IpdRunner : public Runner {
+public:
+  explicit IpdRunner(const std::vector<Eigen::Vector3d>& points) : cloud_(toCloud(points)) {}
+  void run() override {
+    pcl::ImprovedIPD<pcl::PointXYZ> ipd; // default parameters
+    ipd.setInputCloud(cloud_);
+    ipd.setSearchMethod(
+        pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    ipd.reconstruct(polygons_);
+    times_ = ipd.getRunSummary().times;
+    const pcl_ipd::Result& summary = ipd.getRunSummary();
+    if (!summary.ok)
+      throw std::runtime_error(summary.message.empty() ? "no mesh" : summary.message);
+  }
+  std::vector<StageTime> stages() const override {
+    return {{"neighbours", times_.neighbours},
+            {"preparation", times_.preparation},
+            {"growth", times_.growth},
+            {"holes", times_.holes},
+            {"output", times_.output}};
+  }
+  std::vector<std::array<int, 3>> triangles() const override { return toTriangles(polygons_); }
+
+private:
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
+  std::vector<pcl::Vertices> polygons_;
+  pcl_ipd::StageTimes times_;
+};
+
+class Gp3Runner : public Runner {
+public:
+  explicit Gp3Runner(const std::vector<Eigen::Vector3d>& points) : cloud_(toCloud(points)) {}
+  void run() override { run_ = runGp3(cloud_); }
+  std::vector<StageTime> stages() const override {
+    return {{"normals", run_.normals_seconds}, {"mesh", run_.mesh_seconds}};
+  }
+  std::vector<std::array<int, 3>> triangles() const override { return toTriangles(run_.polygons); }
+
+private:
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
+  Gp3Run run_;
+};
+
+#ifdef PCL_IPD_BENCH_HAVE_CGAL
+class CgalRunner : public Runner {
+public:
+  // CGAL takes the double positions as they are: they already hold float values (bench_inputs).
+  explicit CgalRunner(const std::vector<Eigen::Vector3d>& points) : points_(points) {}
+  void run() override { run_ = runCgalAdvancingFront(points_); }
+  std::vector<StageTime> stages() const override {
+    return {{"delaunay", run_.delaunay_seconds}, {"mesh", run_.mesh_seconds}};
+  }
+  std::vector<std::array<int, 3>> triangles() const override { return run_.triangles; }
+
+private:
+  const std::vector<Eigen::Vector3d>& points_;
+  CgalRun run_;
+};
+#endif
+
+} // namespace
+
+const char* methodKey(Method m) {
+  switch (m) {
+  case Method::Ipd:
+    return "ipd";
+  case Method::Gp3:
+    return "gp3";
+  case Method::Cgal:
+    return "cgal";
+  }
+  return "?";
+}
+
+const char* methodName(Method m) {
+  switch (m) {
+  case Method::Ipd:
+    return "ImprovedIPD";
+  case Method::Gp3:
+    return "GP3 + normals";
+  case Method::Cgal:
+    return "CGAL advancing front";
+  }
+  return "?";
+}
+
+std::string methodDescription(Method m) {
+  switch (m) {
+  case Method::Ipd: {
+    const pcl_ipd::Parameters d;
+    char text[256];
+    std::snprintf(text, sizeof(text),
+                  "`pcl::ImprovedIPD<pcl::PointXYZ>` with default parameters (k = %d, theta = "
+                  "%g°, holes of up to %d edges closed) and a `pcl::search::KdTree`; no normals",
+                  d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges);
+    return text;
+  }
+  case Method::Gp3:
+    return "`pcl::NormalEstimationOMP` (k = 20), then `pcl::GreedyProjectionTriangulation` with "
+           "the PCL tutorial's parameters scaled to the mean spacing s: radius 5.5 s, mu 2.5, "
+           "100 neighbours, max surface angle 45°, triangle angles 10°..120°, no normal "
+           "consistency (bench/gp3_baseline.cpp)";
+  case Method::Cgal:
+    return "`CGAL::Advancing_front_surface_reconstruction` with its default parameters "
+           "(radius_ratio_bound 5, beta 0.52) on a `Delaunay_triangulation_3` over the "
+           "exact-predicates kernel (bench/cgal_baseline.cpp); GPL, benchmark-only";
+  }
+  return "?";
+}
+
+bool methodAvailable(Method m) {
+#ifdef PCL_IPD_BENCH_HAVE_CGAL
+  (void)m;
+  return true;
+#else
+  return m != Method::Cgal;
+#endif
+}
+
+std::vector<Method> allMethods() {
+  return {Method::Ipd, Method::Gp3, Method::Cgal};
+}
+
+const std::vector<const char*>& stageNames() {
+  static const std::vector<const char*> names = {"neighbours", "preparation", "growth",   "holes",
+                                                 "output",     "normals",     "delaunay", "mesh"};
+  return names;
+}
+
+std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>& points) {
+  switch (m) {
+  case Method::Ipd:
+    return std::make_unique<IpdRunner>(points);
+  case Method::Gp3:
+    return std::make_unique<Gp3Runner>(points);
+  case Method::Cgal:
+#ifdef PCL_IPD_BENCH_HAVE_CGAL
+    return std::make_unique<CgalRunner>(points);
+#else
+    break;
+#endif
+  }
+  throw std::logic_error(std::string("method not built in: ") + methodKey(m));
+}
+
+} // namespace pcl_ipd_bench

@@ -1,0 +1,46 @@
+#pragma once
+/// \file bench_methods.h
+/// \brief The compared reconstruction methods behind one interface, PCL-free for the callers.
+
+#include <Eigen/Core>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pcl_ipd_bench {
+
+enum class Method { Ipd, Gp3, Cgal };
+
+const char* methodKey(Method m);  ///< "ipd", "gp3", "cgal": --methods and the CSV
+const char* methodName(Method m); ///< as the report shows it
+/// How the method is run (parameters, search structure), one sentence for the report.
+std::string methodDescription(Method m);
+/// Whether this build can run m (CGAL is optional).
+bool methodAvailable(Method m);
+std::vector<Method> allMethods();
+
+struct StageTime {
+  const char* name; ///< a string literal: stageNames() lists them all
+  double seconds;
+};
+/// Every stage name any method reports, in report order.
+const std::vector<const char*>& stageNames();
+
+/// One method on one input. The constructor converts the points into the method's own input
+/// format, so that what run() allocates and spends is the method's cost alone, as for a user who
+/// already holds the data that way.
+class Runner {
+public:
+  virtual ~Runner() = default;
+  /// The measured part: reconstruction in the method's native output format.
+  virtual void run() = 0;
+  virtual std::vector<StageTime> stages() const = 0;
+  /// The result as indices into the points, converted after the measurement.
+  virtual std::vector<std::array<int, 3>> triangles() const = 0;
+};
+
+std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>& points);
+
+} // namespace pcl_ipd_bench

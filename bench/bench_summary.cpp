@@ -1,0 +1,107 @@
+#include "bench_summary.h"
+
+#include "bench_inputs.h"
+
+#include <algorithm>
+
+namespace pcl_ipd_bench {
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+} // namespace
+
+std::string outcomeText(const RunRecord& r) {
+  switch (r.outcome) {
+  case Outcome::Ok:
+    return "ok";
+  case Outcome::Failed:
+    return "failed: " + r.detail;
+  case Outcome::Crashed:
+    return "crashed (" + r.detail + ")";
+  case Outcome::Timeout:
+    return "timeout (" + r.detail + ")";
+  }
+  return "?";
+}
+
+InputInfo InputInfo::of(const Input& in) {
+  InputInfo i;
+  i.name = in.name;
+  i.family = in.family;
+  i.truth = in.truth;
+  i.sampled = in.sampled;
+  i.requested = in.requested;
+  i.noise = in.noise;
+  i.points = in.points.size();
+  i.spacing = in.spacing;
+  i.dropped = in.dropped;
+  i.has_outward = static_cast<bool>(in.outward);
+  return i;
+}
+
+Summary summarize(const Row& row) {
+  Summary s;
+  if (!row.skipped.empty()) {
+    s.status = "skipped: " + row.skipped;
+    return s;
+  }
+  std::vector<double> totals, peaks;
+  std::map<std::string, std::vector<double>> stages;
+  for (std::size_t r = 0; r < row.runs.size(); ++r) {
+    const RunRecord& run = row.runs[r];
+    if (run.outcome != Outcome::Ok) {
+      s.status = outcomeText(run);
+      if (r > 0) s.status += " in run " + std::to_string(r + 1);
+      continue;
+    }
+    ++s.finished;
+    const Measurement& m = run.measurement;
+    totals.push_back(m.total_seconds);
+    peaks.push_back(static_cast<double>(m.peak_bytes));
+    s.peak_reset = s.peak_reset && m.peak_reset;
+    for (int k = 0; k < m.stage_count; ++k) stages[m.stages[k].name].push_back(m.stages[k].seconds);
+    if (!s.quality && run.has_quality) s.quality = &run.quality;
+    if (!run.has_quality && s.quality_problem.empty()) s.quality_problem = run.quality_problem;
+  }
+  s.ok = s.finished > 0 && s.finished == static_cast<int>(row.runs.size());
+  if (s.ok) s.status = "ok";
+  if (s.status.empty()) s.status = "not run";
+  s.deterministic = repetitionWarnings(row).empty();
+  if (!totals.empty()) {
+    s.total = median(totals);
+    s.total_min = *std::min_element(totals.begin(), totals.end());
+    s.total_max = *std::max_element(totals.begin(), totals.end());
+    s.peak_bytes = median(peaks);
+  }
+  for (const auto& [name, values] : stages) s.stages[name] = median(values);
+  return s;
+}
+
+std::vector<std::string> repetitionWarnings(const Row& row) {
+  std::vector<std::string> out;
+  const RunRecord* first = nullptr;
+  for (std::size_t r = 0; r < row.runs.size(); ++r) {
+    const RunRecord& run = row.runs[r];
+    if (run.outcome != Outcome::Ok || !run.has_quality) continue;
+    if (!first) {
+      first = &run;
+      continue;
+    }
+    const Quality& a = first->quality;
+    const Quality& b = run.quality;
+    if (a.hash != b.hash || a.triangles != b.triangles)
+      out.push_back(row.input.name + ", " + methodName(row.method) + ": run " +
+                    std::to_string(r + 1) + " made " + std::to_string(b.triangles) + " triangles" +
+                    (a.triangles == b.triangles ? " (others or in another order)" : "") +
+                    ", the first " + std::to_string(a.triangles) + ": not deterministic");
+  }
+  return out;
+}
+
+} // namespace pcl_ipd_bench

@@ -17,6 +17,7 @@ add_executable(pcl_ipd_bench
   bench_child.cpp
   bench_quality.cpp
   bench_summary.cpp
+  bench_csv.cpp
   bench_report.cpp
   machine_info.cpp)
 target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_test_support pcl_features pcl_surface)

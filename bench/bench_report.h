@@ -1,12 +1,11 @@
 #pragma once
 /// \file bench_report.h
-/// \brief The published forms of the results: a markdown report and a CSV with every metric.
+/// \brief The markdown report: machine, methods, how it is measured, overview and per-input tables.
 
 #include "bench_options.h"
 #include "bench_summary.h"
 
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace pcl_ipd_bench {
@@ -20,10 +19,6 @@ struct ReportContext {
 };
 
 std::string renderMarkdown(const ReportContext& context, const std::vector<Row>& rows);
-std::string renderCsv(const std::vector<Row>& rows);
-
-/// (column, meaning) for every CSV column, in order; the markdown report lists them too.
-std::vector<std::pair<std::string, std::string>> csvColumns();
 
 /// Writes through a temporary file and a rename, so a reader never sees half a report.
 /// \return an empty string on success, else what went wrong.

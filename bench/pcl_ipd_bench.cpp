@@ -6,6 +6,7 @@
 /// (bench_child.h), so no thread may start here before the forks.
 
 #include "bench_child.h"
+#include "bench_csv.h"
 #include "bench_inputs.h"
 #include "bench_options.h"
 #include "bench_report.h"

@@ -42,6 +42,14 @@ if(TARGET pcl_ipd_reconstruct)
             ${PCL_IPD_TEST_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
 endif()
 
+# pcl_ipd_bench on a 2k sphere: its CSV, ImprovedIPD's clean mesh, timeouts and exit codes.
+if(TARGET pcl_ipd_bench)
+  add_test(NAME bench_smoke
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/check_bench.sh $<TARGET_FILE:pcl_ipd_bench>
+            ${CMAKE_CURRENT_BINARY_DIR}/bench_scratch)
+  set_tests_properties(bench_smoke PROPERTIES TIMEOUT 120)
+endif()
+
 # The growth viewer, headless (its own Xvfb) and under xvfb-run.
 if(TARGET pcl_ipd_viewer)
   add_subdirectory(viewer)

@@ -82,7 +82,7 @@ ReadResult readAll(int fd, void* data, std::size_t size, Clock::time_point deadl
 // Exit code of a child whose quality check threw after it had sent its Measurement.
 constexpr int kCheckThrew = 4;
 
-[[noreturn]] void childMain(int fd, Method method, const Input& input) {
+[[noreturn]] void childMain(int fd, Method method, const Input& input, bool full_check) {
   Measurement m;
   bool sent = false;
   try {
@@ -105,7 +105,7 @@ constexpr int kCheckThrew = 4;
     sent = true;
     const auto triangles = runner->triangles();
     runner.reset();
-    const Quality q = measureQuality(input, triangles);
+    const Quality q = measureQuality(input, triangles, full_check);
     ::_exit(writeAll(fd, &q, sizeof(q)) ? 0 : 3);
   } catch (const std::exception& e) {
     copyText(m.error, sizeof(m.error), e.what());
@@ -150,7 +150,7 @@ std::string seconds(double s) {
 
 } // namespace
 
-RunRecord runIsolated(Method method, const Input& input, double timeout_seconds) {
+RunRecord runIsolated(Method method, const Input& input, double timeout_seconds, bool full_check) {
   RunRecord rec;
   int fds[2];
   if (::pipe(fds) != 0) {
@@ -169,7 +169,7 @@ RunRecord runIsolated(Method method, const Input& input, double timeout_seconds)
   }
   if (pid == 0) {
     ::close(fds[0]);
-    childMain(fds[1], method, input);
+    childMain(fds[1], method, input, full_check);
   }
   ::close(fds[1]);
   const auto limit =

@@ -47,8 +47,9 @@ struct RunRecord {
 };
 
 /// Forks; the child converts the input for the method, resets its peak-memory counter, runs,
-/// reports, then checks the mesh. The method gets timeout_seconds, and the checks as long again.
-/// The caller must not have started any threads (OpenMP included): only the child may.
-RunRecord runIsolated(Method method, const Input& input, double timeout_seconds);
+/// reports, then checks the mesh (fully, or only for the determinism check: full_check). The
+/// method gets timeout_seconds, and the checks as long again. The caller must not have started
+/// any threads (OpenMP included): only the child may.
+RunRecord runIsolated(Method method, const Input& input, double timeout_seconds, bool full_check);
 
 } // namespace pcl_ipd_bench

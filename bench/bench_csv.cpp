@@ -70,10 +70,9 @@ const std::vector<Column>& columns() {
     c.push_back({"runs_ok", "repetitions that finished",
                  [](const Row&, const Summary& s) { return std::to_string(s.finished); }});
     c.push_back({"deterministic",
-                 "`yes` when every finished repetition made the same triangles in the same order",
-                 [](const Row&, const Summary& s) {
-                   return s.finished > 1 ? yesNo(s.deterministic) : std::string();
-                 }});
+                 "`yes`: every finished repetition made the same triangle list; `order`: the "
+                 "same triangles listed in another order; `no`: other triangles (empty: one run)",
+                 [](const Row&, const Summary& s) { return s.deterministic; }});
     c.push_back({"total_s", "median wall time of the method, seconds (input conversion excluded)",
                  [](const Row&, const Summary& s) {
                    return s.finished ? format("%.4f", s.total) : std::string();

@@ -25,6 +25,23 @@ std::uint64_t hashTriangles(const std::vector<std::array<int, 3>>& triangles) {
   return h;
 }
 
+// Order-independent: each triangle rotated to start at its smallest index (keeping its
+// orientation), mixed into 64 bits, and summed. Tells "the same mesh, listed in another order"
+// apart from "another mesh" when two repetitions disagree.
+std::uint64_t hashTriangleSet(const std::vector<std::array<int, 3>>& triangles) {
+  std::uint64_t sum = 0;
+  for (std::array<int, 3> t : triangles) {
+    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+    std::uint64_t h = 0;
+    for (int v : t) {
+      h = (h ^ static_cast<std::uint32_t>(v)) * 0x9E3779B97F4A7C15ull;
+      h ^= h >> 29;
+    }
+    sum += h;
+  }
+  return sum;
+}
+
 // One-sided, mesh to truth: how far the surface the method made strays from the true one.
 // Vertices are left out (they are input points, on the truth up to the noise); the mean weighs
 // each triangle by its area so that many small triangles do not outvote a few large ones.
@@ -57,9 +74,15 @@ void measureDistance(const Input& input, const std::vector<std::array<int, 3>>& 
 
 } // namespace
 
-Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>& triangles) {
+Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>& triangles,
+                       bool full) {
   const auto start = std::chrono::steady_clock::now();
   Quality q;
+  q.triangles = triangles.size();
+  q.hash = hashTriangles(triangles);
+  q.set_hash = hashTriangleSet(triangles);
+  if (!full) return q;
+  q.full = true;
   const pcl_ipd_test::MeshReport r = pcl_ipd_test::checkMesh(input.points, triangles, true);
   q.triangles = r.triangles;
   q.vertices_used = r.vertices_used;
@@ -82,7 +105,6 @@ Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>
     q.outward_fraction = pcl_ipd_test::outwardFraction(input.points, triangles, input.outward);
   }
   if (input.distance) measureDistance(input, triangles, q);
-  q.hash = hashTriangles(triangles);
   q.check_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return q;
 }

@@ -14,6 +14,7 @@ struct Input;
 
 /// Trivially copyable: the child process that ran the method sends it back through a pipe.
 struct Quality {
+  bool full = false; ///< false: only triangles and hash were computed (a repetition's check)
   std::uint64_t triangles = 0;
   std::uint64_t vertices_used = 0;
   std::uint64_t components = 0;
@@ -32,18 +33,21 @@ struct Quality {
   bool clean_manifold = false; ///< MeshReport::isCleanManifold(): no defect of any kind above
   bool has_outward = false;    ///< the input knows its outward normals
   double outward_fraction = 0;
-  bool has_distance = false; ///< the input has a ground truth
-  double distance_mean = 0;  ///< area-weighted, in mean spacings of the input
-  double distance_max = 0;   ///< in mean spacings of the input
-  std::uint64_t hash = 0;    ///< of the triangle list, for the determinism check
-  double check_seconds = 0;  ///< how long these checks took (not part of any method's time)
+  bool has_distance = false;  ///< the input has a ground truth
+  double distance_mean = 0;   ///< area-weighted, in mean spacings of the input
+  double distance_max = 0;    ///< in mean spacings of the input
+  std::uint64_t hash = 0;     ///< of the triangle list in order, for the determinism check
+  std::uint64_t set_hash = 0; ///< of the oriented triangles regardless of order and rotation
+  double check_seconds = 0;   ///< how long these checks took (not part of any method's time)
 };
 static_assert(std::is_trivially_copyable<Quality>::value, "Quality goes through a pipe");
 
 /// Barycentric sample points per triangle for the distance: the centroid and the edge midpoints.
 constexpr int kDistanceSamplesPerTriangle = 4;
 
-/// Everything above for triangles (indices into input.points), with the self-intersection test on.
-Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>& triangles);
+/// Everything above for triangles (indices into input.points), with the self-intersection test
+/// on; with full = false only what the determinism check needs (triangles, hash).
+Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>& triangles,
+                       bool full);
 
 } // namespace pcl_ipd_bench

@@ -129,7 +129,10 @@ void writeMeasurement(std::ostringstream& md, const Options& o) {
         "resident set before it: what the method allocated and touched, including its output.\n"
      << "- Quality comes from the project's own checker (`test/support/mesh_checker.h`, the one "
         "the tests assert with), self-intersections included, computed in the child after the "
-        "timing. \"Points used\" counts points that are a vertex of some triangle.\n"
+        "timing of the first repetition; later ones hash their triangles: another mesh is "
+        "flagged ⚠ as non-deterministic, another output order only noted. \"Points used\" counts "
+        "points that are a vertex of "
+        "some triangle.\n"
      << "- Distance to the truth is one-sided, mesh to truth: each triangle is sampled at its "
         "centroid and its three edge midpoints (not at its vertices, which are input points); "
         "the mean weighs triangles by area, the max is over all samples; both are in mean "
@@ -211,7 +214,8 @@ void writeDetails(std::ostringstream& md, const std::vector<Row>& rows) {
     }
     const Summary s = summarize(r);
     md << "| " << cell(r.input.name) << " | " << grouped(r.input.points) << " | "
-       << methodName(r.method) << " | " << cell(s.status) << (s.deterministic ? "" : " ⚠") << " | ";
+       << methodName(r.method) << " | " << cell(s.status) << (s.deterministic == "no" ? " ⚠" : "")
+       << " | ";
     if (s.finished)
       md << seconds(s.total) << " | " << stageText(s) << " | " << mib(s.peak_bytes) << " | "
          << format("%.0f", r.input.points ? s.peak_bytes / static_cast<double>(r.input.points) : 0)
@@ -261,7 +265,7 @@ std::string renderMarkdown(const ReportContext& ctx, const std::vector<Row>& row
   }
   if (!warnings.empty() || !ctx.notes.empty()) {
     md << "## Warnings and notes\n\n";
-    for (const std::string& w : warnings) md << "- ⚠ " << w << "\n";
+    for (const std::string& w : warnings) md << "- " << w << "\n";
     for (const std::string& n : ctx.notes) md << "- " << n << "\n";
     md << "\n";
   }

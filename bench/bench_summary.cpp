@@ -66,13 +66,29 @@ Summary summarize(const Row& row) {
     peaks.push_back(static_cast<double>(m.peak_bytes));
     s.peak_reset = s.peak_reset && m.peak_reset;
     for (int k = 0; k < m.stage_count; ++k) stages[m.stages[k].name].push_back(m.stages[k].seconds);
-    if (!s.quality && run.has_quality) s.quality = &run.quality;
+    if (!s.quality && run.has_quality && run.quality.full) s.quality = &run.quality;
     if (!run.has_quality && s.quality_problem.empty()) s.quality_problem = run.quality_problem;
   }
+  if (s.quality) s.quality_problem.clear(); // a later repetition's hash check does not matter
   s.ok = s.finished > 0 && s.finished == static_cast<int>(row.runs.size());
   if (s.ok) s.status = "ok";
   if (s.status.empty()) s.status = "not run";
-  s.deterministic = repetitionWarnings(row).empty();
+  const RunRecord* first = nullptr;
+  int compared = 0;
+  bool same_list = true, same_set = true;
+  for (const RunRecord& run : row.runs) {
+    if (run.outcome != Outcome::Ok || !run.has_quality) continue;
+    if (!first) {
+      first = &run;
+      continue;
+    }
+    ++compared;
+    same_list = same_list && run.quality.hash == first->quality.hash &&
+                run.quality.triangles == first->quality.triangles;
+    same_set = same_set && run.quality.set_hash == first->quality.set_hash &&
+               run.quality.triangles == first->quality.triangles;
+  }
+  if (compared) s.deterministic = same_list ? "yes" : same_set ? "order" : "no";
   if (!totals.empty()) {
     s.total = median(totals);
     s.total_min = *std::min_element(totals.begin(), totals.end());
@@ -95,11 +111,15 @@ std::vector<std::string> repetitionWarnings(const Row& row) {
     }
     const Quality& a = first->quality;
     const Quality& b = run.quality;
-    if (a.hash != b.hash || a.triangles != b.triangles)
-      out.push_back(row.input.name + ", " + methodName(row.method) + ": run " +
-                    std::to_string(r + 1) + " made " + std::to_string(b.triangles) + " triangles" +
-                    (a.triangles == b.triangles ? " (others or in another order)" : "") +
-                    ", the first " + std::to_string(a.triangles) + ": not deterministic");
+    if (a.hash == b.hash && a.triangles == b.triangles) continue;
+    const std::string what = a.set_hash == b.set_hash && a.triangles == b.triangles
+                                 ? "the same triangles in another order"
+                                 : std::to_string(b.triangles) +
+                                       " triangles, not the same as the "
+                                       "first run's " +
+                                       std::to_string(a.triangles);
+    out.push_back(row.input.name + ", " + methodName(row.method) + ": run " +
+                  std::to_string(r + 1) + " made " + what + ": not deterministic");
   }
   return out;
 }

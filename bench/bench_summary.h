@@ -35,10 +35,12 @@ struct Row {
 };
 
 struct Summary {
-  std::string status;        ///< "ok", "timeout (> 600 s)", "crashed (SIGSEGV)", "skipped: ..."
-  bool ok = false;           ///< every repetition finished
-  int finished = 0;          ///< repetitions that finished
-  bool deterministic = true; ///< every finished repetition made the same triangles
+  std::string status; ///< "ok", "timeout (> 600 s)", "crashed (SIGSEGV)", "skipped: ..."
+  bool ok = false;    ///< every repetition finished
+  int finished = 0;   ///< repetitions that finished
+  /// Over the finished repetitions: "yes" (the same triangle list), "order" (the same triangles
+  /// listed in another order), "no" (other triangles), empty for a single repetition.
+  std::string deterministic;
   double total = 0, total_min = 0, total_max = 0; ///< seconds, median / min / max
   std::map<std::string, double> stages;           ///< median seconds per stage name
   double peak_bytes = 0;                          ///< median

@@ -43,7 +43,8 @@ public:
         row.skipped = "timed out at a smaller size";
       } else {
         for (int r = 0; r < o_.repeat; ++r) {
-          row.runs.push_back(runIsolated(m, input, o_.timeout));
+          // The mesh is checked fully once; repetitions need only its hash to compare.
+          row.runs.push_back(runIsolated(m, input, o_.timeout, r == 0));
           const RunRecord& rec = row.runs.back();
           printRun(m, r, rec);
           if (rec.outcome != Outcome::Ok) break; // a crash or hang would only repeat
@@ -91,10 +92,13 @@ private:
     }
     std::fprintf(stderr, "%.3f s, peak %.1f MiB", rec.measurement.total_seconds,
                  static_cast<double>(rec.measurement.peak_bytes) / (1024.0 * 1024.0));
-    if (rec.has_quality)
+    if (rec.has_quality && rec.quality.full)
       std::fprintf(stderr, ", %llu triangles, %s (checks %.1f s)\n",
                    static_cast<unsigned long long>(rec.quality.triangles),
                    rec.quality.clean_manifold ? "clean" : "NOT clean", rec.quality.check_seconds);
+    else if (rec.has_quality)
+      std::fprintf(stderr, ", %llu triangles\n",
+                   static_cast<unsigned long long>(rec.quality.triangles));
     else
       std::fprintf(stderr, ", %s\n", rec.quality_problem.c_str());
   }

@@ -112,14 +112,16 @@ std::vector<std::string> repetitionWarnings(const Row& row) {
     const Quality& a = first->quality;
     const Quality& b = run.quality;
     if (a.hash == b.hash && a.triangles == b.triangles) continue;
-    const std::string what = a.set_hash == b.set_hash && a.triangles == b.triangles
-                                 ? "the same triangles in another order"
-                                 : std::to_string(b.triangles) +
-                                       " triangles, not the same as the "
-                                       "first run's " +
-                                       std::to_string(a.triangles);
+    const bool reordered = a.set_hash == b.set_hash && a.triangles == b.triangles;
+    const std::string what =
+        reordered ? "listed the same triangles in another order (the mesh is deterministic, its "
+                    "output order is not)"
+                  : "made " + std::to_string(b.triangles) +
+                        " triangles, other than the first "
+                        "run's " +
+                        std::to_string(a.triangles) + ": not deterministic";
     out.push_back(row.input.name + ", " + methodName(row.method) + ": run " +
-                  std::to_string(r + 1) + " made " + what + ": not deterministic");
+                  std::to_string(r + 1) + " " + what);
   }
   return out;
 }

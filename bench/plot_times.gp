@@ -24,6 +24,13 @@ set xlabel "points"
 set ylabel "total time [s]"
 set key top left box opaque
 
+# The same axes in every panel, a little wider than the data, so the panels compare at a glance.
+stats csv using (strcol("kind") eq "sampled" ? column("points") : NaN) name "X" nooutput
+stats csv using ((strcol("kind") eq "sampled" && strcol("status") eq "ok") ? column("total_s") : NaN) \
+  name "Y" nooutput
+set xrange [X_min / 1.5 : X_max * 1.5]
+set yrange [Y_min / 2 : Y_max * 2]
+
 panels = words(shapes)
 cols = panels > 2 ? 3 : panels
 rows = (panels + cols - 1) / cols

@@ -55,10 +55,12 @@ if awk -v l="$load" -v n="$(nproc)" 'BEGIN { exit !(l > 0.25 * n) }'; then
 fi
 
 args=(--markdown "$out/benchmarks.md" --csv "$out/benchmarks.csv" --plot benchmark_times.png)
-[ "$quick" -eq 1 ] && args+=(--quick)
 revision=$(git describe --always --dirty 2>/dev/null || true)
-note="pcl_ipd ${revision:-(no git revision)}, scripts/bench.sh$([ "$quick" -eq 1 ] && echo " --quick")"
-[ "$quick" -eq 1 ] && note="$note: a development run, not the published numbers"
+note="pcl_ipd ${revision:-(no git revision)}, scripts/bench.sh"
+if [ "$quick" -eq 1 ]; then
+  args+=(--quick)
+  note="$note --quick: a development run, not the published numbers"
+fi
 
 status=0
 "$build/bench/pcl_ipd_bench" "${args[@]}" --note "$note" "${extra[@]}" || status=$?

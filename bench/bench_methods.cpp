@@ -142,7 +142,9 @@ std::string methodDescription(Method m) {
     return "`pcl::NormalEstimationOMP` (k = 20), then `pcl::GreedyProjectionTriangulation` with "
            "the PCL tutorial's parameters scaled to the mean spacing s: radius 5.5 s, mu 2.5, "
            "100 neighbours, max surface angle 45°, triangle angles 10°..120°, no normal "
-           "consistency (bench/gp3_baseline.cpp)";
+           "consistency, so the triangles follow the unoriented normals and many edges come out "
+           "flipped (bench/gp3_baseline.cpp). The total also holds the spacing estimate (10k "
+           "nearest-neighbour queries) that sets the radius, which neither stage includes";
   case Method::Cgal:
     return "`CGAL::Advancing_front_surface_reconstruction` with its default parameters "
            "(radius_ratio_bound 5, beta 0.52) on a `Delaunay_triangulation_3` over the "

@@ -116,9 +116,7 @@ std::vector<std::string> repetitionWarnings(const Row& row) {
     const std::string what =
         reordered ? "listed the same triangles in another order (the mesh is deterministic, its "
                     "output order is not)"
-                  : "made " + std::to_string(b.triangles) +
-                        " triangles, other than the first "
-                        "run's " +
+                  : "made " + std::to_string(b.triangles) + " triangles, other than run 1's " +
                         std::to_string(a.triangles) + ": not deterministic";
     out.push_back(row.input.name + ", " + methodName(row.method) + ": run " +
                   std::to_string(r + 1) + " " + what);

@@ -1,14 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The checker and samplers are independent of the library: tests must not share its bugs.
-add_library(pcl_ipd_test_support STATIC
-  support/mesh_checker.cpp
-  support/shapes.cpp
-  support/mesh_io.cpp)
-target_include_directories(pcl_ipd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(pcl_ipd_test_support SYSTEM PUBLIC ${EIGEN_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
-target_compile_options(pcl_ipd_test_support PRIVATE ${PCL_IPD_WARNINGS})
+# pcl_ipd_test_support (checker, samplers, mesh readers) is defined in support/, which the top
+# level adds for the benchmark as well.
 
 set(PCL_IPD_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(PCL_IPD_DEMO_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
@@ -47,6 +41,14 @@ if(TARGET pcl_ipd_reconstruct)
   add_test(NAME cli_exit_codes_and_report
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:pcl_ipd_reconstruct>
             ${PCL_IPD_TEST_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
+endif()
+
+# pcl_ipd_bench on a 2k sphere: its CSV, ImprovedIPD's clean mesh, timeouts and exit codes.
+if(TARGET pcl_ipd_bench)
+  add_test(NAME bench_smoke
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/check_bench.sh $<TARGET_FILE:pcl_ipd_bench>
+            ${CMAKE_CURRENT_BINARY_DIR}/bench_scratch)
+  set_tests_properties(bench_smoke PROPERTIES TIMEOUT 120)
 endif()
 
 # The growth viewer, headless (its own Xvfb) and under xvfb-run.

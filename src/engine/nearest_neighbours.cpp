@@ -31,12 +31,19 @@ struct Hit {
 
 class KdTree {
 public:
-  explicit KdTree(const std::vector<Eigen::Vector3d>& points) : order_(points.size()) {
-    std::iota(order_.begin(), order_.end(), 0);
+  explicit KdTree(const std::vector<Eigen::Vector3d>& points) {
+    // Built on (position, index) records moved in place: the partitioning streams through
+    // memory instead of chasing indices into the cloud, which matters at a million points.
+    std::vector<Item> items(points.size());
+    for (std::size_t p = 0; p < points.size(); ++p) items[p] = {points[p], static_cast<int>(p)};
     nodes_.reserve(2 * points.size() / kLeafSize + 2);
-    if (!points.empty()) build(points, 0, static_cast<int>(points.size()));
-    sorted_.resize(points.size());
-    for (std::size_t s = 0; s < order_.size(); ++s) sorted_[s] = points[order_[s]];
+    if (!items.empty()) build(items, 0, static_cast<int>(items.size()));
+    order_.resize(items.size());
+    sorted_.resize(items.size());
+    for (std::size_t s = 0; s < items.size(); ++s) {
+      order_[s] = items[s].index;
+      sorted_[s] = items[s].p;
+    }
   }
 
   /// Point indices in leaf order: neighbouring entries are close in space.
@@ -62,13 +69,18 @@ private:
     }
   };
 
-  int build(const std::vector<Eigen::Vector3d>& pts, int begin, int end) {
+  struct Item {
+    Eigen::Vector3d p;
+    int index;
+  };
+
+  int build(std::vector<Item>& items, int begin, int end) {
     const int id = static_cast<int>(nodes_.size());
     nodes_.emplace_back();
-    Eigen::Vector3d lo = pts[order_[begin]], hi = lo;
+    Eigen::Vector3d lo = items[begin].p, hi = lo;
     for (int s = begin + 1; s < end; ++s) {
-      lo = lo.cwiseMin(pts[order_[s]]);
-      hi = hi.cwiseMax(pts[order_[s]]);
+      lo = lo.cwiseMin(items[s].p);
+      hi = hi.cwiseMax(items[s].p);
     }
     int dim = 0;
     (hi - lo).maxCoeff(&dim);
@@ -79,13 +91,13 @@ private:
       return id;
     }
     const int mid = begin + (end - begin) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](int u, int v) {
-                       return pts[u][dim] < pts[v][dim] || (pts[u][dim] == pts[v][dim] && u < v);
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                     [dim](const Item& u, const Item& v) {
+                       return u.p[dim] < v.p[dim] || (u.p[dim] == v.p[dim] && u.index < v.index);
                      });
-    const double split = pts[order_[mid]][dim];
-    const int low = build(pts, begin, mid);
-    const int high = build(pts, mid, end);
+    const double split = items[mid].p[dim];
+    const int low = build(items, begin, mid);
+    const int high = build(items, mid, end);
     nodes_[id].split = split;
     nodes_[id].dim = dim;
     nodes_[id].a = low;

@@ -3,11 +3,14 @@
 #include "engine/grower.h"
 #include "engine/hole_filler.h"
 #include "engine/neighbourhood.h"
+#include "engine/spatial_order.h"
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 namespace pcl_ipd {
 namespace {
@@ -96,15 +99,11 @@ std::string validateParameters(const Parameters& p) {
   return why.str();
 }
 
-Result triangulate(EngineInput input, const Parameters& params, const EngineCallbacks& callbacks) {
+namespace {
+
+// The run proper, on validated input in working order.
+Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& callbacks) {
   Result r;
-  r.message = validateParameters(params);
-  if (!r.message.empty()) return r;
-  if (input.stride < 0 ||
-      input.neighbours.size() < input.points.size() * static_cast<std::size_t>(input.stride)) {
-    r.message = "inconsistent engine input (neighbour lists do not match the points)";
-    return r;
-  }
   r.states.assign(input.points.size(), PointState::None);
   r.part_ids.assign(input.points.size(), -1);
 
@@ -157,6 +156,35 @@ Result triangulate(EngineInput input, const Parameters& params, const EngineCall
   else if (!r.ok)
     r.message = "no seed triangle found: the points may be collinear, or too sparse for k = " +
                 std::to_string(p.k_nearest);
+  return r;
+}
+
+} // namespace
+
+Result triangulate(EngineInput input, const Parameters& params, const EngineCallbacks& callbacks) {
+  Result r;
+  r.message = validateParameters(params);
+  if (!r.message.empty()) return r;
+  if (input.stride < 0 ||
+      input.neighbours.size() < input.points.size() * static_cast<std::size_t>(input.stride)) {
+    r.message = "inconsistent engine input (neighbour lists do not match the points)";
+    return r;
+  }
+  const auto t0 = Clock::now();
+  const detail::SpatialOrder order = detail::mortonOrder(input.points);
+  input = detail::toWorkingOrder(std::move(input), order);
+  const double ordering = since(t0);
+  EngineCallbacks working = callbacks;
+  std::unique_ptr<detail::InputOrderObserver> mapped;
+  if (callbacks.observer) {
+    mapped = std::make_unique<detail::InputOrderObserver>(*callbacks.observer, order);
+    working.observer = mapped.get();
+  }
+  r = grow(std::move(input), params, working);
+  r.times.preparation += ordering;
+  const auto t1 = Clock::now();
+  detail::toInputOrder(r, order);
+  r.times.output += since(t1);
   return r;
 }
 

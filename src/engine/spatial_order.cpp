@@ -1,0 +1,126 @@
+#include "engine/spatial_order.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+namespace pcl_ipd {
+namespace detail {
+namespace {
+
+// The 21 low bits of v, spread to every third bit.
+std::uint64_t spread(std::uint64_t v) {
+  v &= 0x1FFFFF;
+  v = (v | v << 32) & 0x1F00000000FFFFULL;
+  v = (v | v << 16) & 0x1F0000FF0000FFULL;
+  v = (v | v << 8) & 0x100F00F00F00F00FULL;
+  v = (v | v << 4) & 0x10C30C30C30C30C3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+bool finite(const Eigen::Vector3d& p) {
+  return p.allFinite();
+}
+
+} // namespace
+
+SpatialOrder mortonOrder(const std::vector<Eigen::Vector3d>& points) {
+  const int n = static_cast<int>(points.size());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector3d hi = -lo;
+  for (const Eigen::Vector3d& p : points)
+    if (finite(p)) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  const double extent = (hi - lo).maxCoeff();
+  const double scale = extent > 0 ? (0x1FFFFF / extent) : 0.0;
+  std::vector<std::pair<std::uint64_t, int>> keys(n);
+  for (int p = 0; p < n; ++p) {
+    std::uint64_t code = std::numeric_limits<std::uint64_t>::max();
+    if (finite(points[p])) {
+      const Eigen::Vector3d q = (points[p] - lo) * scale;
+      code = spread(static_cast<std::uint64_t>(q.x())) |
+             spread(static_cast<std::uint64_t>(q.y())) << 1 |
+             spread(static_cast<std::uint64_t>(q.z())) << 2;
+    }
+    keys[p] = {code, p};
+  }
+  std::sort(keys.begin(), keys.end());
+  SpatialOrder o;
+  o.order.resize(n);
+  o.rank.resize(n);
+  for (int w = 0; w < n; ++w) {
+    o.order[w] = keys[w].second;
+    o.rank[keys[w].second] = w;
+  }
+  return o;
+}
+
+EngineInput toWorkingOrder(EngineInput in, const SpatialOrder& o) {
+  const int n = static_cast<int>(o.order.size());
+  const std::size_t stride = static_cast<std::size_t>(std::max(in.stride, 0));
+  EngineInput w;
+  w.stride = in.stride;
+  w.points.resize(n);
+  for (int p = 0; p < n; ++p) w.points[p] = in.points[o.order[p]];
+  in.points = {};
+  if (in.normals.size() == static_cast<std::size_t>(n)) {
+    w.normals.resize(n);
+    for (int p = 0; p < n; ++p) w.normals[p] = in.normals[o.order[p]];
+  }
+  in.normals = {};
+  w.neighbours.resize(static_cast<std::size_t>(n) * stride);
+  for (int p = 0; p < n; ++p) {
+    const int* src = in.neighbours.data() + static_cast<std::size_t>(o.order[p]) * stride;
+    int* dst = w.neighbours.data() + static_cast<std::size_t>(p) * stride;
+    for (std::size_t e = 0; e < stride; ++e)
+      dst[e] = src[e] >= 0 && src[e] < n ? o.rank[src[e]] : -1;
+  }
+  return w;
+}
+
+void toInputOrder(Result& r, const SpatialOrder& o) {
+  const int n = static_cast<int>(o.order.size());
+  for (auto& t : r.triangles)
+    for (int& v : t) v = o.order[v];
+  for (auto& loop : r.boundary_loops)
+    for (int& v : loop) v = o.order[v];
+  if (static_cast<int>(r.states.size()) == n) {
+    std::vector<PointState> states(n);
+    for (int p = 0; p < n; ++p) states[o.order[p]] = r.states[p];
+    r.states = std::move(states);
+  }
+  if (static_cast<int>(r.part_ids.size()) == n) {
+    std::vector<int> parts(n);
+    for (int p = 0; p < n; ++p) parts[o.order[p]] = r.part_ids[p];
+    r.part_ids = std::move(parts);
+  }
+}
+
+void InputOrderObserver::seed(int component, const std::array<int, 3>& t) {
+  target_.seed(component, map(t));
+}
+void InputOrderObserver::triangle(const std::array<int, 3>& t, int from, int to) {
+  target_.triangle(map(t), map(from), map(to));
+}
+void InputOrderObserver::edge(int from, int to, const std::vector<int>& ranked, int chosen) {
+  ranked_.resize(ranked.size());
+  for (std::size_t c = 0; c < ranked.size(); ++c) ranked_[c] = map(ranked[c]);
+  target_.edge(map(from), map(to), ranked_, map(chosen));
+}
+void InputOrderObserver::removed(const std::array<int, 3>& t) {
+  target_.removed(map(t));
+}
+void InputOrderObserver::boundary(int from, int to) {
+  target_.boundary(map(from), map(to));
+}
+void InputOrderObserver::componentDone(int component) {
+  target_.componentDone(component);
+}
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -72,6 +72,34 @@ TEST(NearestNeighbours, FlatCollinearDuplicatedAndClustered) {
   expectExact(clusters, 30);
 }
 
+// More copies than k, spread over several leaves: each copy must list the lowest-index others,
+// or the engine cannot tell which copy to keep (a LiDAR sweep's 5,032 no-return points at the
+// origin kept thousands of copies).
+TEST(NearestNeighbours, LargeGroupsOfCopiesListTheLowestIndices) {
+  std::mt19937_64 rng(11);
+  std::vector<Vec> pts;
+  std::vector<int> copies;
+  for (int i = 0; i < 3000; ++i) {
+    if (i % 3 == 0) {
+      copies.push_back(i);
+      pts.push_back(Vec::Zero());
+    } else {
+      pts.push_back(Vec(uniform(rng), uniform(rng), uniform(rng)) - Vec::Constant(0.5));
+    }
+  }
+  const int k = 35;
+  std::vector<int> nn;
+  ASSERT_TRUE(pcl_ipd::nearestNeighbours(pts, k, nn));
+  for (const int p : copies) {
+    std::vector<int> want;
+    for (const int q : copies)
+      if (q != p && static_cast<int>(want.size()) < k) want.push_back(q);
+    const std::vector<int> got(nn.begin() + static_cast<std::ptrdiff_t>(p) * k,
+                               nn.begin() + static_cast<std::ptrdiff_t>(p + 1) * k);
+    EXPECT_EQ(got, want) << "copy " << p;
+  }
+}
+
 TEST(NearestNeighbours, FewerPointsThanKArePadded) {
   expectExact({Vec(0, 0, 0), Vec(1, 0, 0), Vec(0, 1, 0)}, 5);
   std::vector<int> nn;

@@ -145,6 +145,36 @@ private:
   std::vector<Node> nodes_;
 };
 
+// Points with more than k exact copies: the search stops at the first k copies it meets, which
+// the tree's layout picks. Every copy in such a group is crowded, so sorting the crowded points
+// by position gathers whole groups, and each copy gets the lowest-index others: what "equal
+// distances by index" promises, and what tells the engine which copy to keep.
+void listLowestCopies(const std::vector<Eigen::Vector3d>& points, const std::vector<char>& crowded,
+                      int k, std::vector<int>& neighbours) {
+  std::vector<int> group;
+  for (int p = 0; p < static_cast<int>(points.size()); ++p)
+    if (crowded[p]) group.push_back(p);
+  const auto before = [&](int u, int v) {
+    const Eigen::Vector3d &a = points[u], &b = points[v];
+    if (a.x() != b.x()) return a.x() < b.x();
+    if (a.y() != b.y()) return a.y() < b.y();
+    if (a.z() != b.z()) return a.z() < b.z();
+    return u < v;
+  };
+  std::sort(group.begin(), group.end(), before);
+  for (std::size_t g0 = 0; g0 < group.size();) {
+    std::size_t g1 = g0 + 1;
+    while (g1 < group.size() && points[group[g1]] == points[group[g0]]) ++g1;
+    for (std::size_t m = g0; m < g1; ++m) {
+      int* dst = neighbours.data() + static_cast<std::size_t>(group[m]) * k;
+      int e = 0;
+      for (std::size_t o = g0; o < g1 && e < k; ++o)
+        if (o != m) dst[e++] = group[o];
+    }
+    g0 = g1;
+  }
+}
+
 } // namespace
 
 bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
@@ -155,6 +185,7 @@ bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
   if (n == 0 || k == 0) return true;
   const KdTree tree(points);
   const std::vector<int>& order = tree.order();
+  std::vector<char> crowded(n, 0); // k exact copies or more around
   bool cancelled = false;
   for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
     const int end = std::min(n, begin + kChunk);
@@ -170,6 +201,7 @@ bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
         const int found = tree.query(s, k, hits.data());
         int* dst = neighbours.data() + static_cast<std::size_t>(order[s]) * k;
         for (int e = 0; e < found; ++e) dst[e] = hits[e].index;
+        crowded[order[s]] = found == k && hits[k - 1].d2 == 0;
       }
     }
     if (progress) {
@@ -180,6 +212,7 @@ bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
       cancelled = !progress(pr);
     }
   }
+  if (!cancelled) listLowestCopies(points, crowded, k, neighbours);
   return !cancelled;
 }
 

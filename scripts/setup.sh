@@ -6,6 +6,7 @@ packages=(
   build-essential cmake pkg-config
   libpcl-dev pcl-tools        # PCL 1.13 with Eigen, FLANN, Boost and VTK 9
   libgtest-dev python3        # tests (python3: the CLI and viewer checks)
+  libbenchmark-dev            # bench/micro: Google Benchmark microbenchmarks and their smoke test
   xvfb xauth                  # pcl_ipd_viewer without a display (--offscreen) and its tests
   colcon python3-colcon-cmake python3-colcon-ros python3-colcon-recursive-crawl  # ROS-style
   python3-colcon-package-information python3-colcon-test-result python3-catkin-pkg  # build

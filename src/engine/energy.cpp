@@ -16,20 +16,6 @@ double seedEnergy(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eige
   return (pq + pr + qr) * (pr + qr - pq) / area;
 }
 
-double candidateEnergy(const Eigen::Vector3d& pi, const Eigen::Vector3d& pj,
-                       const Eigen::Vector3d& pg, EnergyMode mode) {
-  const double ij = (pj - pi).squaredNorm(), ig = (pg - pi).squaredNorm(),
-               jg = (pg - pj).squaredNorm();
-  const double area = 0.5 * (pj - pi).cross(pg - pi).norm();
-  if (!(area > 0)) return std::numeric_limits<double>::infinity();
-  const double sum = ij + ig + jg;
-  if (mode == EnergyMode::HalfAngle) {
-    const double s = std::sqrt(ig) + std::sqrt(jg);
-    return sum * (s * s - ij) / area;
-  }
-  return sum * (ig + jg - ij) / area;
-}
-
 CandidateMeasure measureCandidate(const Eigen::Vector3d& pi, const Eigen::Vector3d& pj,
                                   const Eigen::Vector3d& pg, EnergyMode mode) {
   const Eigen::Vector3d eij = pj - pi, eig = pg - pi;
@@ -50,6 +36,11 @@ CandidateMeasure measureCandidate(const Eigen::Vector3d& pi, const Eigen::Vector
     m.energy = sum * (ig + jg - ij) / (0.5 * twice_area);
   }
   return m;
+}
+
+double candidateEnergy(const Eigen::Vector3d& pi, const Eigen::Vector3d& pj,
+                       const Eigen::Vector3d& pg, EnergyMode mode) {
+  return measureCandidate(pi, pj, pg, mode).energy;
 }
 
 double sinMinAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {

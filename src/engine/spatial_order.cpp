@@ -101,26 +101,5 @@ void toInputOrder(Result& r, const SpatialOrder& o) {
   }
 }
 
-void InputOrderObserver::seed(int component, const std::array<int, 3>& t) {
-  target_.seed(component, map(t));
-}
-void InputOrderObserver::triangle(const std::array<int, 3>& t, int from, int to) {
-  target_.triangle(map(t), map(from), map(to));
-}
-void InputOrderObserver::edge(int from, int to, const std::vector<int>& ranked, int chosen) {
-  ranked_.resize(ranked.size());
-  for (std::size_t c = 0; c < ranked.size(); ++c) ranked_[c] = map(ranked[c]);
-  target_.edge(map(from), map(to), ranked_, map(chosen));
-}
-void InputOrderObserver::removed(const std::array<int, 3>& t) {
-  target_.removed(map(t));
-}
-void InputOrderObserver::boundary(int from, int to) {
-  target_.boundary(map(from), map(to));
-}
-void InputOrderObserver::componentDone(int component) {
-  target_.componentDone(component);
-}
-
 } // namespace detail
 } // namespace pcl_ipd

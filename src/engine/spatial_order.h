@@ -28,26 +28,5 @@ EngineInput toWorkingOrder(EngineInput in, const SpatialOrder& o);
 /// Maps a result computed in working order back to input indices.
 void toInputOrder(Result& r, const SpatialOrder& o);
 
-/// Forwards events with working indices translated to input indices.
-class InputOrderObserver : public GrowthObserver {
-public:
-  InputOrderObserver(GrowthObserver& target, const SpatialOrder& o) : target_(target), o_(o) {}
-  void seed(int component, const std::array<int, 3>& t) override;
-  void triangle(const std::array<int, 3>& t, int from, int to) override;
-  void edge(int from, int to, const std::vector<int>& ranked, int chosen) override;
-  void removed(const std::array<int, 3>& t) override;
-  void boundary(int from, int to) override;
-  void componentDone(int component) override;
-
-private:
-  int map(int v) const { return v < 0 ? v : o_.order[v]; }
-  std::array<int, 3> map(const std::array<int, 3>& t) const {
-    return {map(t[0]), map(t[1]), map(t[2])};
-  }
-  GrowthObserver& target_;
-  const SpatialOrder& o_;
-  std::vector<int> ranked_;
-};
-
 } // namespace detail
 } // namespace pcl_ipd

@@ -1,5 +1,7 @@
 #include <pcl_ipd/engine/triangulate.h>
 
+#include <pcl_ipd/engine/index_mapping_observer.h>
+
 #include "engine/grower.h"
 #include "engine/hole_filler.h"
 #include "engine/neighbourhood.h"
@@ -175,9 +177,10 @@ Result triangulate(EngineInput input, const Parameters& params, const EngineCall
   input = detail::toWorkingOrder(std::move(input), order);
   const double ordering = since(t0);
   EngineCallbacks working = callbacks;
-  std::unique_ptr<detail::InputOrderObserver> mapped;
+  std::unique_ptr<IndexMappingObserver<std::vector<int>>> mapped;
   if (callbacks.observer) {
-    mapped = std::make_unique<detail::InputOrderObserver>(*callbacks.observer, order);
+    mapped =
+        std::make_unique<IndexMappingObserver<std::vector<int>>>(*callbacks.observer, order.order);
     working.observer = mapped.get();
   }
   r = grow(std::move(input), params, working);

@@ -1,6 +1,7 @@
 #ifndef PCL_IPD_IMPL_IMPROVED_IPD_HPP_
 #define PCL_IPD_IMPL_IMPROVED_IPD_HPP_
 
+#include <pcl_ipd/engine/index_mapping_observer.h>
 #include <pcl_ipd/engine/nearest_neighbours.h>
 #include <pcl_ipd/engine/triangulate.h>
 #include <pcl_ipd/improved_ipd.h>
@@ -15,42 +16,6 @@
 #include <chrono>
 #include <memory>
 #include <utility>
-
-namespace pcl_ipd {
-namespace detail {
-
-/// Forwards growth events with engine-local indices translated to input-cloud indices.
-class CloudIndexObserver : public GrowthObserver {
-public:
-  CloudIndexObserver(GrowthObserver& target, const pcl::Indices& cloud_index)
-      : target_(target), map_(cloud_index) {}
-  void seed(int component, const std::array<int, 3>& t) override {
-    target_.seed(component, map(t));
-  }
-  void triangle(const std::array<int, 3>& t, int from, int to) override {
-    target_.triangle(map(t), map(from), map(to));
-  }
-  void boundary(int from, int to) override { target_.boundary(map(from), map(to)); }
-  void removed(const std::array<int, 3>& t) override { target_.removed(map(t)); }
-  void edge(int from, int to, const std::vector<int>& ranked, int chosen) override {
-    mapped_.resize(ranked.size());
-    for (std::size_t c = 0; c < ranked.size(); ++c) mapped_[c] = map(ranked[c]);
-    target_.edge(map(from), map(to), mapped_, map(chosen));
-  }
-  void componentDone(int component) override { target_.componentDone(component); }
-
-private:
-  int map(int v) const { return v < 0 ? v : static_cast<int>(map_[v]); }
-  std::array<int, 3> map(const std::array<int, 3>& t) const {
-    return {map(t[0]), map(t[1]), map(t[2])};
-  }
-  GrowthObserver& target_;
-  const pcl::Indices& map_;
-  std::vector<int> mapped_;
-};
-
-} // namespace detail
-} // namespace pcl_ipd
 
 template <typename PointInT> void pcl::ImprovedIPD<PointInT>::clearOutputs() {
   usable_.clear();
@@ -221,9 +186,9 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   }
   pcl_ipd::EngineCallbacks callbacks;
   callbacks.progress = progress_;
-  std::unique_ptr<pcl_ipd::detail::CloudIndexObserver> mapped;
+  std::unique_ptr<pcl_ipd::IndexMappingObserver<pcl::Indices>> mapped;
   if (observer_) {
-    mapped.reset(new pcl_ipd::detail::CloudIndexObserver(*observer_, usable_));
+    mapped.reset(new pcl_ipd::IndexMappingObserver<pcl::Indices>(*observer_, usable_));
     callbacks.observer = mapped.get();
   }
 

@@ -29,21 +29,9 @@ if [ -z "$out" ]; then
 fi
 build="${BUILD_DIR:-build}"
 
-bash scripts/setup.sh
-# Benchmark-only extras, kept out of setup.sh: CGAL (GPL) is never a dependency of pcl_ipd itself.
-extras=(libcgal-dev gnuplot-nox)
-missing=()
-for p in "${extras[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-  echo "bench: installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+# Benchmark-only extras, kept out of setup.sh's own list: CGAL (GPL) is never a dependency of
+# pcl_ipd itself.
+bash scripts/setup.sh libcgal-dev gnuplot-nox
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPCL_IPD_BUILD_BENCH=ON
 cmake --build "$build" --target pcl_ipd_bench -j"$(nproc)"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages pcl_ipd builds, tests and runs with. Safe to run again.
+# Extra package names given as arguments are installed too (scripts/bench.sh adds CGAL).
 set -euo pipefail
 
 packages=(
@@ -10,6 +11,7 @@ packages=(
   xvfb xauth                  # pcl_ipd_viewer without a display (--offscreen) and its tests
   colcon python3-colcon-cmake python3-colcon-ros python3-colcon-recursive-crawl  # ROS-style
   python3-colcon-package-information python3-colcon-test-result python3-catkin-pkg  # build
+  "$@"
 )
 
 missing=()

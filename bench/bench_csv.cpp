@@ -142,6 +142,15 @@ const std::vector<Column>& columns() {
     c.push_back(qualityColumn(
         "euler", "Euler characteristic V - E + F of the whole mesh",
         [](const Quality& q, const Row&) { return std::to_string(q.euler_characteristic); }));
+    c.push_back(qualityColumn("genus",
+                              "handles summed over components, (2 components - euler - loops) / 2",
+                              [](const Quality& q, const Row&) {
+                                const double g = (2.0 * static_cast<double>(q.components) -
+                                                  static_cast<double>(q.euler_characteristic) -
+                                                  static_cast<double>(q.boundary_loops)) /
+                                                 2.0;
+                                return format("%g", g);
+                              }));
     c.push_back(qualityColumn(
         "min_angle_deg", "smallest triangle angle, degrees",
         [](const Quality& q, const Row&) { return format("%.3f", q.min_angle_deg); }));

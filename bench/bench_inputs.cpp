@@ -55,8 +55,9 @@ std::vector<std::string> knownShapes() {
   return names;
 }
 
-pcl_ipd_test::Sample sampleShape(const std::string& shape, std::size_t n) {
-  for (const auto& [name, sampler] : pcl_ipd_test::allSamplers())
+pcl_ipd_test::Sample sampleShape(const std::string& shape, std::size_t n,
+                                 pcl_ipd_test::Sampling mode) {
+  for (const auto& [name, sampler] : pcl_ipd_test::allSamplers(mode))
     if (name == shape) return sampler(n, kSampleSeed);
   return {};
 }
@@ -73,8 +74,10 @@ Input makeShapeInput(const pcl_ipd_test::Sample& clean, std::size_t requested, d
   Input in;
   char sigma[32] = "";
   if (noise > 0) std::snprintf(sigma, sizeof(sigma), " σ=%g", noise);
-  in.name = s.name + " " + sizeLabel(requested) + sigma;
-  in.family = s.name;
+  // Random samples are a family of their own: they group, and time out, apart from blue noise.
+  const bool random = s.sampling == pcl_ipd_test::Sampling::Random;
+  in.family = random ? s.name + " random" : s.name;
+  in.name = in.family + " " + sizeLabel(requested) + sigma;
   in.sampled = true;
   in.requested = requested;
   in.noise = noise;

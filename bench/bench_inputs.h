@@ -39,7 +39,8 @@ std::vector<std::string> knownShapes();
 
 /// The noise-free sample of shape (a name from knownShapes()) with about n points. It costs about
 /// 1 s per 100k points, so it is made once and shared by the noise levels.
-pcl_ipd_test::Sample sampleShape(const std::string& shape, std::size_t n);
+pcl_ipd_test::Sample sampleShape(const std::string& shape, std::size_t n,
+                                 pcl_ipd_test::Sampling mode);
 /// A copy of clean with noise added (none for noise 0); requested is the n it was sampled with.
 Input makeShapeInput(const pcl_ipd_test::Sample& clean, std::size_t requested, double noise);
 

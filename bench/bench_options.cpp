@@ -28,6 +28,8 @@ void printUsage(std::FILE* out) {
       "  --sizes LIST      points per shape, k and M allowed (default: 10k,100k,1M)\n"
       "  --noise LIST      noise levels, Gaussian sigma along the normal in mean spacings, 0 for\n"
       "                    none (default: 0,0.1)\n"
+      "  --sampling LIST   of blue,random: blue-noise or independent uniform samples of each\n"
+      "                    shape (default: blue,random)\n"
       "  --files LIST      .ply/.off/.pcd paths, or base names of the shipped data; 'none' for no\n"
       "                    files (default: bun_zipper.ply, the five .off meshes, lidar_sweep.pcd)\n"
       "Runs:\n"
@@ -141,6 +143,17 @@ Options parseOptions(int argc, char** argv) {
         o.noise.push_back(sigma);
       }
       if (o.noise.empty()) usageError("--noise needs at least one level");
+    } else if (arg == "--sampling") {
+      o.sampling.clear();
+      for (const std::string& s : splitList(value())) {
+        if (s == "blue")
+          o.sampling.push_back(pcl_ipd_test::Sampling::BlueNoise);
+        else if (s == "random")
+          o.sampling.push_back(pcl_ipd_test::Sampling::Random);
+        else
+          usageError("--sampling: unknown sampling '" + s + "' (blue or random)");
+      }
+      if (o.sampling.empty()) usageError("--sampling needs at least one of blue,random");
     } else if (arg == "--files") {
       const std::string list = value();
       o.files.clear();

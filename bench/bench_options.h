@@ -4,6 +4,8 @@
 
 #include "bench_methods.h"
 
+#include "support/shapes.h"
+
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -14,8 +16,11 @@ struct Options {
   std::vector<std::string> shapes{"sphere", "torus", "genus2", "cube", "thinSlab"};
   std::vector<std::size_t> sizes{10000, 100000, 1000000};
   std::vector<double> noise{0.0, 0.1}; ///< Gaussian sigma along the normal, in mean spacings
-  std::vector<Method> methods;         ///< default: every method this build has
-  std::vector<std::string> files;      ///< default: the shipped data, see shippedFiles()
+  /// Blue noise is the easy case; independent random points have the clusters and gaps of scans.
+  std::vector<pcl_ipd_test::Sampling> sampling{pcl_ipd_test::Sampling::BlueNoise,
+                                               pcl_ipd_test::Sampling::Random};
+  std::vector<Method> methods;    ///< default: every method this build has
+  std::vector<std::string> files; ///< default: the shipped data, see shippedFiles()
   int repeat = 3;
   double timeout = 600;      ///< seconds per method run, and as long again for its quality checks
   std::string markdown, csv; ///< output files; markdown goes to stdout when not given

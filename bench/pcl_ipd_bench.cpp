@@ -116,12 +116,14 @@ int main(int argc, char** argv) {
   Bench bench(o);
   int status = 0;
 
-  for (const std::string& shape : o.shapes)
-    for (const std::size_t n : o.sizes) {
-      std::fprintf(stderr, "sampling %s with %zu points ...\n", shape.c_str(), n);
-      const pcl_ipd_test::Sample clean = sampleShape(shape, n);
-      for (const double sigma : o.noise) bench.runInput(makeShapeInput(clean, n, sigma));
-    }
+  for (const pcl_ipd_test::Sampling mode : o.sampling)
+    for (const std::string& shape : o.shapes)
+      for (const std::size_t n : o.sizes) {
+        std::fprintf(stderr, "sampling %s (%s) with %zu points ...\n", shape.c_str(),
+                     pcl_ipd_test::samplingName(mode), n);
+        const pcl_ipd_test::Sample clean = sampleShape(shape, n, mode);
+        for (const double sigma : o.noise) bench.runInput(makeShapeInput(clean, n, sigma));
+      }
 
   for (const std::string& path : o.files) {
     Input input;

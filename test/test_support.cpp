@@ -549,7 +549,7 @@ TEST(Shapes, FeatureSizesInSpacings) {
   const double sphere_gap = thinnestPart(two) / meanSpacing(two.points);
   std::printf("thinSlab gap %.2f spacings, twoSpheres gap %.2f spacings\n", slab_gap, sphere_gap);
   EXPECT_NEAR(slab_gap, 4.0, 0.4);
-  EXPECT_NEAR(sphere_gap, 6.0, 0.6);
+  EXPECT_NEAR(sphere_gap, 3.0, 0.3);
   EXPECT_EQ(two.components, 2);
   EXPECT_EQ(genus3(500, 1).genus, 3);
 }

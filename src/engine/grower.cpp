@@ -1,5 +1,5 @@
 // The region-growing loop (paper §III): active edges, their candidates and the topological
-// cases A-E, boundary retries and the retraction of stuck holes.
+// cases of docs/algorithm.md §5, boundary retries and the retraction of stuck holes.
 #include "engine/grower.h"
 
 #include "engine/energy.h"
@@ -23,7 +23,7 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       // Finest grid cells of about two spacings, a triangle's size: a query then visits few cells.
       grid_(0.625 * std::max(1.0, cloud.median_reach), 2 * cloud.usable_count),
       integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
-      mark_(cloud.pos.size(), 0) {
+      part_of_(cloud.pos.size(), -1), mark_(cloud.pos.size(), 0) {
   // About two triangles per point (Euler); reserving spares the large copies of regrowth.
   mesh_.reserve(2 * cloud.usable_count + 64);
   const int n = static_cast<int>(pos_.size());
@@ -69,7 +69,68 @@ bool Grower::reportProgress(const char* stage) {
   return !cancelled_;
 }
 
+int Grower::partRoot(int v) const {
+  int p = part_of_[v];
+  if (p < 0) return -1;
+  while (parent_[p] != p) p = parent_[p] = parent_[parent_[p]];
+  return p;
+}
+
+// Triangles of one component always touch it; a triangle touching two joins them.
+void Grower::joinParts(const Triangle& t) {
+  int root = -1;
+  for (int v : t) {
+    const int r = partRoot(v);
+    if (r < 0) continue;
+    if (root < 0)
+      root = r;
+    else if (r != root)
+      parent_[std::max(r, root)] = std::min(r, root), root = std::min(r, root);
+  }
+  if (root < 0) {
+    root = static_cast<int>(parent_.size());
+    parent_.push_back(root);
+  }
+  for (int v : t)
+    if (part_of_[v] < 0) part_of_[v] = root;
+}
+
+bool Grower::sameLoop(int a, int b) const {
+  // Bounded by the vertex count so that a broken invariant cannot hang the growth.
+  const int n = mesh_.vertexCount();
+  for (int x = mesh_.frontOut(a), y = mesh_.frontOut(b), steps = 0; steps < n; ++steps) {
+    if (x == b || y == a) return true;
+    if (x == a || y == b || x < 0 || y < 0) return false; // one loop walked round alone
+    x = mesh_.frontOut(x);
+    y = mesh_.frontOut(y);
+  }
+  return false;
+}
+
+bool Grower::loopShorterThan(int v, int edges) const {
+  int count = 1;
+  for (int x = mesh_.frontOut(v); x != v && x >= 0; x = mesh_.frontOut(x))
+    if (++count >= edges) return false;
+  return true;
+}
+
+bool Grower::joinsTwoLoops(int i, int g) const {
+  const int a = partRoot(i), b = partRoot(g);
+  return a >= 0 && a == b && !sameLoop(i, g);
+}
+
+// While anything else can still grow, two loops of one component that meet are nearly always a
+// hole left behind and the passing front: joining them turns the hole into a handle. So
+// handles wait for the tunnel pass, when the growth has stopped everywhere; the loops a real
+// tunnel leaves then face each other across it, and both run round its cross-section, while
+// what a sphere leaves are short holes.
+bool Grower::tunnelAllowed(int i, int g) const {
+  return tunnel_pass_ && !loopShorterThan(i, params_.min_tunnel_edges) &&
+         !loopShorterThan(g, params_.min_tunnel_edges);
+}
+
 void Grower::commit(const Triangle& t, int from, int to) {
+  joinParts(t);
   for (int v : t)
     if (mesh_.kind(v) == VertexKind::Free) ++used_;
   const int id = mesh_.addTriangle(t, triangleNormal(t[0], t[1], t[2]), new_front_);
@@ -98,6 +159,10 @@ void Grower::run() {
   }
   // Once everything is seeded, fronts of different components may meet and zip.
   retryBoundaries(settled_);
+  // The tunnel pass: every edge still open may now make a handle where tunnelAllowed() says
+  // so; a handle joins two loops, whose other edges then get their chance again too.
+  tunnel_pass_ = true;
+  if (handles_waiting_) retryBoundaries(settled_);
   if (!cancelled_) reportProgress("growth");
 }
 
@@ -133,6 +198,15 @@ void Grower::retryBoundaries(std::vector<int>& edges) {
   }
 }
 
+void Grower::remove(int t) {
+  const Triangle tri = mesh_.triangles()[t];
+  mesh_.removeTriangle(t, new_front_);
+  if (callbacks_.observer) callbacks_.observer->removed(tri);
+  for (int v : tri)
+    if (mesh_.kind(v) == VertexKind::Free) --used_;
+  for (const auto& e : new_front_) queue_.push_back(e);
+}
+
 std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
   std::vector<int> around;
   for (int v : loop)
@@ -149,13 +223,8 @@ std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
   for (bool changed = true; changed;) {
     changed = false;
     for (int t : around)
-      if (mesh_.removable(t)) {
-        const Triangle tri = mesh_.triangles()[t];
-        mesh_.removeTriangle(t, new_front_);
-        if (callbacks_.observer) callbacks_.observer->removed(tri);
-        for (int v : tri)
-          if (mesh_.kind(v) == VertexKind::Free) --used_;
-        for (const auto& e : new_front_) queue_.push_back(e);
+      if (mesh_.alive(t) && mesh_.removable(t)) {
+        remove(t);
         ++removed;
         changed = true;
       }
@@ -206,8 +275,9 @@ void Grower::processEdge(int i, int j) {
   std::sort(candidates_.begin(), candidates_.end());
   const std::vector<Candidate>& ranked = candidates_;
   int chosen = -1;
+  handle_refused_ = false;
   for (std::size_t c = 0; c < ranked.size() && chosen == -1; ++c)
-    if (tryCandidate(i, j, nij, ranked[c].index)) chosen = ranked[c].index;
+    if (tryCandidate(i, j, ranked[c].index)) chosen = ranked[c].index;
   if (callbacks_.observer) {
     std::vector<int> order(ranked.size());
     for (std::size_t c = 0; c < ranked.size(); ++c) order[c] = ranked[c].index;
@@ -217,25 +287,52 @@ void Grower::processEdge(int i, int j) {
 
   mesh_.setStatus(e, EdgeStatus::Boundary);
   boundary_edges_.push_back(e);
+  handles_waiting_ = handles_waiting_ || handle_refused_;
   if (callbacks_.observer) callbacks_.observer->boundary(i, j);
 }
 
-// Cases A-E of algorithm.md §11.4 for the new triangle (i, j, g).
-bool Grower::tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g) {
+// Every new triangle, whichever step proposes it (an active edge, the ear of a front merge, a
+// hole being closed), passes this one rule (docs/algorithm.md §4).
+bool Grower::admissible(int a, int b, int c, const IndexedTriangle* pending,
+                        const Eigen::Vector3d* pending_normal) {
+  if (!wellShaped(a, b, c)) return false;
+  const Triangle t = {a, b, c};
+  for (int s = 0; s < 3; ++s) {
+    const int u = t[s], v = t[(s + 1) % 3], x = t[(s + 2) % 3];
+    // The pending triangle traverses v->u: this edge glues to it.
+    bool onPending = false;
+    for (int q = 0; pending && q < 3; ++q)
+      onPending = onPending || (pending->id[q] == v && pending->id[(q + 1) % 3] == u);
+    if (onPending) {
+      if (!foldAllowed(pos_[u], pos_[v], *pending_normal, pos_[x], cos_max_deviation_))
+        return false;
+    } else if (mesh_.findEdge(u, v) != -1) {
+      // An existing edge may only be glued: a front edge running the way the triangle needs.
+      if (!mesh_.isFrontEdge(u, v) || !foldFree(u, v, x)) return false;
+    } else if (!cloud_.local(u, v)) {
+      return false;
+    }
+  }
+  if (!alongSurface(a, b, c) || !fansStayFlat(a, b, c)) return false;
+  if (pending ? !integrity_.fits(a, b, c, *pending) : !integrity_.fits(a, b, c)) return false;
+  // Triangles that do not intersect can still overlap along the surface: on a curved surface a
+  // long edge (across a gap in the sampling) passes under its neighbours. Such a stack is a fold
+  // that later leaves holes that nothing can close, or handles.
+  return !integrity_.coversMesh(a, b, c);
+}
+
+// The topological cases of docs/algorithm.md §5 for the new triangle (i, j, g) on front edge i->j.
+bool Grower::tryCandidate(int i, int j, int g) {
+  if (!admissible(i, j, g)) return false;
   const bool has_ig = mesh_.findEdge(i, g) != -1;
   const bool has_jg = mesh_.findEdge(j, g) != -1;
-  // An existing edge may only be glued: a front edge running the way the new triangle needs.
-  if (has_ig ? !mesh_.isFrontEdge(g, i) : !cloud_.local(i, g)) return false;
-  if (has_jg ? !mesh_.isFrontEdge(j, g) : !cloud_.local(j, g)) return false;
-  if (!foldAllowed(pos_[i], pos_[j], nij, pos_[g], cos_max_deviation_)) return false;
-  if (!alongSurface(i, j, g) || !fansStayFlat(i, j, g)) return false;
-  if (has_ig && !foldFree(g, i, j)) return false;
-  if (has_jg && !foldFree(j, g, i)) return false;
-  if (!integrity_.fits(i, j, g)) return false;
-
   const Triangle t = {i, j, g};
   const bool merge = mesh_.kind(g) == VertexKind::Front && !has_ig && !has_jg;
-  if (merge && integrity_.coversMesh(i, j, g)) return false;
+  // Case E between two loops of one component adds a handle (genus + 1): see tunnelAllowed().
+  if (merge && joinsTwoLoops(i, g) && !tunnelAllowed(i, g)) {
+    handle_refused_ = true;
+    return false;
+  }
   if (!merge) { // A: free point, B/C: ear at i or j, D: a loop of three closes
     commit(t, i, j);
     return true;
@@ -269,19 +366,9 @@ bool Grower::earFor(int s, int t, int x, const Eigen::Vector3d& n_st,
   if (x < 0 || x == s || x == t) return false;
   for (int v : pending.id)
     if (v == x) return false;
-  if (!wellShaped(s, t, x)) return false;
-  // Edges of the ear besides s->t: t->x and x->s; each must be new or a front edge to glue.
-  const bool has_tx = mesh_.findEdge(t, x) != -1, has_xs = mesh_.findEdge(x, s) != -1;
-  if (has_tx ? !mesh_.isFrontEdge(t, x) : !cloud_.local(t, x)) return false;
-  if (has_xs ? !mesh_.isFrontEdge(x, s) : !cloud_.local(x, s)) return false;
-  if (!foldAllowed(pos_[s], pos_[t], n_st, pos_[x], cos_max_deviation_)) return false;
-  if (!alongSurface(s, t, x) || !fansStayFlat(s, t, x)) return false;
-  if (has_tx && !foldFree(t, x, s)) return false;
-  if (has_xs && !foldFree(x, s, t)) return false;
   const InfluenceRegion region =
       buildRegion(mesh_, pos_, s, t, n_st, params_.theta, cos_max_deviation_);
-  if (!region.contains(pos_[x])) return false;
-  if (!integrity_.fits(s, t, x, pending)) return false;
+  if (!region.contains(pos_[x]) || !admissible(s, t, x, &pending, &n_st)) return false;
   ear.tri = {s, t, x};
   ear.energy = candidateEnergy(pos_[s], pos_[t], pos_[x], params_.energy);
   return true;

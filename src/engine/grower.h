@@ -1,6 +1,6 @@
 #pragma once
 // The region-growing loop (paper §III): seed triangles, active edges, candidate selection by
-// E' and the topological cases the paper leaves implicit (algorithm.md §11.3-11.7).
+// E' and the topological cases the paper leaves implicit (docs/algorithm.md §3-5).
 
 #include "engine/influence_region.h"
 #include "engine/integrity.h"
@@ -31,6 +31,8 @@ public:
   const PreparedCloud& cloud() const { return cloud_; }
   /// Adds a triangle whose edges are new or front edges in the right direction.
   void commit(const Triangle& t, int from, int to);
+  /// Takes out triangle t, which must be alive and removable(); its freed edges join the front.
+  void remove(int t);
   bool cancelled() const { return cancelled_; }
   /// Removes the triangles around `loop` that can go without pinching a vertex, then grows the
   /// opening again with the usual rules; returns the number of triangles removed.
@@ -38,6 +40,12 @@ public:
   /// Marks every front edge still active (made by hole filling, never processed) a boundary
   /// edge, and tells the observer, so that the events account for every open edge.
   void retireActiveFront();
+  /// The rule every new triangle (a,b,c) obeys, whichever step proposes it: well shaped; each
+  /// edge glued to a front edge running its way without folding, or new and local; along the
+  /// surface, vertex fans flat, no conflict with the mesh (nor with `pending`, a triangle about
+  /// to be added with it, whose normal is `pending_normal`) and not lying over it.
+  bool admissible(int a, int b, int c, const IndexedTriangle* pending = nullptr,
+                  const Eigen::Vector3d* pending_normal = nullptr);
   /// Gluing front edge s->t to a triangle whose third vertex is x stays within the fold limit.
   bool foldFree(int s, int t, int x) const;
   /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.
@@ -65,6 +73,19 @@ private:
     double energy;
   };
 
+  /// Whether front vertices a and b lie on one front loop. Walks both loops in step, so the cost
+  /// is that of the shorter walk: the arc between them, or the shorter of two loops.
+  bool sameLoop(int a, int b) const;
+  /// The front loop through v has fewer than `edges` edges (walks at most that far).
+  bool loopShorterThan(int v, int edges) const;
+  /// Whether (i, j, g), g a front vertex on neither front edge at i or j, would join two front
+  /// loops of one component: that adds a handle.
+  bool joinsTwoLoops(int i, int g) const;
+  /// Whether such a handle may be made now.
+  bool tunnelAllowed(int i, int g) const;
+  int partRoot(int v) const;
+  void joinParts(const Triangle& t);
+
   bool findSeed(Triangle& seed);
   bool seedTriangleFor(int p, Triangle& seed);
   void orientSeed(Triangle& seed) const;
@@ -72,7 +93,7 @@ private:
   void drain();
   void retryBoundaries(std::vector<int>& edges);
   void processEdge(int i, int j);
-  bool tryCandidate(int i, int j, const Eigen::Vector3d& nij, int g);
+  bool tryCandidate(int i, int j, int g);
   bool earFor(int s, int t, int x, const Eigen::Vector3d& n_st, const IndexedTriangle& pending,
               Ear& ear);
   /// Triangle (a,b,c) lies within max_surface_deviation of its vertices' kNN planes.
@@ -96,11 +117,18 @@ private:
   std::vector<int> boundary_edges_; ///< marked boundary since the last hand-over
   std::vector<int> settled_;        ///< boundary after their own component's retries
   std::vector<std::pair<int, int>> new_front_;
+  bool handles_waiting_ = false; ///< some edge refused a handle before the tunnel pass
+  bool tunnel_pass_ = false;
+  bool handle_refused_ = false; ///< while an edge is processed: a candidate made a handle
 
   std::vector<int> seed_order_;
   std::size_t seed_cursor_ = 0;
   std::vector<char> seed_rejected_;
   Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
+
+  /// Union-find over components: part_of_[v] is a component id, parent_ links merged ones.
+  std::vector<int> part_of_;
+  mutable std::vector<int> parent_;
 
   std::vector<std::uint32_t> mark_;
   std::uint32_t mark_now_ = 0;

@@ -54,37 +54,100 @@ bool hostIsLarge(const MeshState& mesh, const std::vector<int>& loop) {
   return seen.size() >= kMinHostTriangles;
 }
 
-// One ear (a, b, c) of the loop, b being removed; its cost is the length of the new edge.
-bool earCost(Grower& g, const std::vector<Eigen::Vector3d>& pos, int a, int b, int c, bool last,
-             double& cost) {
-  const MeshState& mesh = g.mesh();
-  const Eigen::Vector3d &pa = pos[a], &pb = pos[b], &pc = pos[c];
-  if (sinMinAngle(pa, pb, pc) <= 0) return false;
-  if (!last && (mesh.findEdge(c, a) != -1 || !g.cloud().local(c, a))) return false;
-  if (!g.foldFree(a, b, c) || !g.foldFree(b, c, a) || (last && !g.foldFree(c, a, b))) return false;
-  if (!g.fansStayFlat(a, b, c) || !g.integrity().fits(a, b, c)) return false;
-  cost = last ? 0.0 : (pc - pa).norm();
+// Closes a loop by the triangulation of its polygon whose worst triangle is best (largest
+// smallest angle), among those whose every triangle passes the rule all triangles obey. Ear
+// clipping alone fails where a loop vertex lies almost on the line of its two neighbours: that
+// ear is a sliver, and only a triangle reaching across the loop can take the vertex.
+bool closeLoop(Grower& g, const std::vector<Eigen::Vector3d>& pos, const std::vector<int>& loop) {
+  const int m = static_cast<int>(loop.size());
+  if (m < 3) return false;
+  // quality[i][j]: best worst-sine over triangulations of the sub-polygon loop[i..j] closed by
+  // the chord j->i; apex[i][j]: the apex k of its triangle (loop[i], loop[k], loop[j]).
+  std::vector<std::vector<double>> quality(m, std::vector<double>(m, -1.0));
+  std::vector<std::vector<int>> apex(m, std::vector<int>(m, -1));
+  for (int i = 0; i + 1 < m; ++i) quality[i][i + 1] = 2.0; // an edge of the loop: nothing to do
+  for (int span = 2; span < m; ++span)
+    for (int i = 0; i + span < m; ++i) {
+      const int j = i + span;
+      for (int k = i + 1; k < j; ++k) {
+        const double inner = std::min(quality[i][k], quality[k][j]);
+        if (inner <= quality[i][j]) continue;
+        const double q = sinMinAngle(pos[loop[i]], pos[loop[k]], pos[loop[j]]);
+        if (std::min(q, inner) <= quality[i][j] || !g.admissible(loop[i], loop[k], loop[j]))
+          continue;
+        quality[i][j] = std::min(q, inner);
+        apex[i][j] = k;
+      }
+    }
+  if (apex[0][m - 1] < 0) return false;
+  std::vector<Triangle> chosen;
+  std::vector<std::pair<int, int>> todo = {{0, m - 1}};
+  while (!todo.empty()) {
+    const auto [i, j] = todo.back();
+    todo.pop_back();
+    if (j - i < 2) continue;
+    const int k = apex[i][j];
+    chosen.push_back({loop[i], loop[k], loop[j]});
+    todo.push_back({i, k});
+    todo.push_back({k, j});
+  }
+  // Added ear by ear, so that the front stays one loop through every vertex: a triangle is
+  // added once two of its edges are on the front. Each is checked again against the mesh as it
+  // now is; a refusal leaves a smaller loop, still a valid mesh.
+  std::vector<int> polygon = loop;
+  while (!chosen.empty()) {
+    bool added = false;
+    for (std::size_t c = 0; c < chosen.size() && !added; ++c) {
+      const std::size_t n = polygon.size();
+      for (std::size_t b = 0; b < n && !added; ++b) {
+        const int pa = polygon[(b + n - 1) % n], pb = polygon[b], pc = polygon[(b + 1) % n];
+        const Triangle& t = chosen[c];
+        bool match = false;
+        for (int r = 0; r < 3; ++r)
+          match = match || (t[r] == pa && t[(r + 1) % 3] == pb && t[(r + 2) % 3] == pc);
+        if (!match) continue;
+        if (!g.admissible(pa, pb, pc)) return false;
+        g.commit({pa, pb, pc}, pa, pb);
+        polygon.erase(polygon.begin() + static_cast<std::ptrdiff_t>(b));
+        chosen.erase(chosen.begin() + static_cast<std::ptrdiff_t>(c));
+        added = true;
+      }
+    }
+    if (!added) return false;
+  }
   return true;
 }
 
-bool closeLoop(Grower& g, const std::vector<Eigen::Vector3d>& pos, std::vector<int> loop) {
-  while (loop.size() >= 3) {
-    const std::size_t m = loop.size();
-    double best = std::numeric_limits<double>::max();
-    std::size_t best_b = m;
-    for (std::size_t b = 0; b < m; ++b) {
-      double cost;
-      if (earCost(g, pos, loop[(b + m - 1) % m], loop[b], loop[(b + 1) % m], m == 3, cost) &&
-          cost < best) {
-        best = cost;
-        best_b = b;
-      }
-    }
-    if (best_b == m) return false;
-    const int a = loop[(best_b + m - 1) % m], b = loop[best_b], c = loop[(best_b + 1) % m];
-    g.commit({a, b, c}, a, b);
-    loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(best_b));
-    if (m == 3) return true;
+// A loop that no triangulation closes is usually a crack: a vertex almost on the line of its
+// neighbours, where any triangle would be a sliver. Taking out the triangle beyond one loop edge
+// opens the crack into a wider loop, which often closes well (an edge flip, in effect). The
+// triangle is put back when that fails.
+bool closeByPeeling(Grower& g, const std::vector<Eigen::Vector3d>& pos,
+                    const std::vector<int>& loop) {
+  MeshState& mesh = g.mesh();
+  const std::size_t m = loop.size();
+  // Longest edge first: a crack's long side is the one whose far triangle opens it.
+  std::vector<std::size_t> order(m);
+  for (std::size_t b = 0; b < m; ++b) order[b] = b;
+  const auto length = [&](std::size_t b) { return (pos[loop[(b + 1) % m]] - pos[loop[b]]).norm(); };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return length(x) > length(y); });
+  for (const std::size_t b : order) {
+    const int u = loop[b], v = loop[(b + 1) % m];
+    const int e = mesh.findEdge(u, v);
+    if (e < 0 || !mesh.isFrontEdge(u, v)) continue;
+    const int t = mesh.frontTriangle(e);
+    const int x = mesh.thirdVertex(t, u, v);
+    if (std::find(loop.begin(), loop.end(), x) != loop.end() || !mesh.removable(t)) continue;
+    const Triangle tri = mesh.triangles()[t];
+    g.remove(t);
+    std::vector<int> wider = loop;
+    wider.insert(wider.begin() + static_cast<std::ptrdiff_t>(b + 1), x);
+    if (closeLoop(g, pos, wider)) return true;
+    // closeLoop gives up before adding anything unless its plan holds; if part went in, the
+    // rest of the loop stays open, a valid mesh either way.
+    if (!(mesh.isFrontEdge(u, x) && mesh.isFrontEdge(x, v))) return false;
+    g.commit(tri, -1, -1);
   }
   return false;
 }
@@ -98,7 +161,9 @@ std::size_t fillSmallHoles(Grower& grower, int max_edges) {
     return static_cast<int>(loop.size()) <= max_edges;
   };
   for (const auto& loop : frontLoops(grower.mesh()))
-    if (small(loop) && closeLoop(grower, grower.positions(), loop)) ++closed;
+    if (small(loop) && (closeLoop(grower, grower.positions(), loop) ||
+                        closeByPeeling(grower, grower.positions(), loop)))
+      ++closed;
   // A small loop that ear clipping cannot close usually sits in a fold the growth made (a
   // doubly scanned patch, a sparse crease): peel the triangles around it and grow it again.
   for (int round = 0; round < kRetractRounds; ++round) {

@@ -1,6 +1,6 @@
 #pragma once
-// Boundary loops of the finished front, and closing of small ones by ear clipping
-// (algorithm.md §11.8; the paper leaves holes open).
+// Boundary loops of the finished front, and closing of small ones (docs/algorithm.md §6; the
+// paper leaves holes open).
 
 #include "engine/grower.h"
 
@@ -12,8 +12,8 @@ namespace detail {
 /// Every front loop, each ordered along the front (v[a] -> v[a+1]), starting at its lowest index.
 std::vector<std::vector<int>> frontLoops(const MeshState& mesh);
 
-/// Closes loops of at most `max_edges` edges where every ear passes the fold and integrity
-/// tests; returns how many loops were closed.
+/// Closes loops of at most `max_edges` edges where a triangulation obeys the rule every
+/// triangle obeys (Grower::admissible); returns how many loops were closed.
 std::size_t fillSmallHoles(Grower& grower, int max_edges);
 
 } // namespace detail

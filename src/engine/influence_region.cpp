@@ -19,7 +19,7 @@ double projectedAngleKey(const Eigen::Vector3d& u, const Eigen::Vector3d& v,
 }
 
 // Renewal at `apex`: among its other edges those in front of F1 and inside `face`, the one
-// making the smallest angle with the active edge bounds the free sector (algorithm.md §6.3).
+// making the smallest angle with the active edge bounds the free sector (docs/algorithm.md §3).
 bool renewal(const MeshState& mesh, const std::vector<Eigen::Vector3d>& pos, int apex, int other,
              const InfluenceRegion& r, const Eigen::Vector3d& face, const Eigen::Vector3d& nij,
              Eigen::Vector3d& towards) {

@@ -3,7 +3,7 @@
 //
 // A front edge s->t is an edge with one triangle, and that triangle traverses t->s: the triangle
 // still missing on it must traverse s->t. Between operations every vertex has at most one
-// outgoing and one incoming front edge (paper defs. 1-6 made precise in algorithm.md §11.1);
+// outgoing and one incoming front edge (paper defs. 1-6 made precise in docs/algorithm.md §3);
 // while a front merge (case E) is being applied a vertex may briefly hold two of each.
 
 #include <Eigen/Core>

@@ -17,6 +17,13 @@ constexpr double kDuplicateRelativeDistance = 1e-6;
 // as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
 constexpr double kPlanarVariation = 0.05;
 
+// A point whose neighbours leave an empty sector wider than this around it, seen along its plane
+// normal, sits at the rim of a gap in the sampling (a void in a random sample, the end of a
+// scan line): its kNN list all lies on one side.
+constexpr double kRimGap = M_PI / 2;
+// Such a point's reach grows by this factor, so that edges can cross the gap to the far rim.
+constexpr double kRimReach = 2.0;
+
 struct Entry {
   double d2;
   int index;
@@ -91,6 +98,24 @@ Eigen::Vector3d planeNormal(const PreparedCloud& c, int p) {
   const double sum = lambda.sum();
   if (!(sum > 0) || lambda(0) / sum > kPlanarVariation) return Eigen::Vector3d::Zero();
   return eig.eigenvectors().col(0).normalized();
+}
+
+// Widest empty angular sector around p among its neighbours, projected into the plane with
+// normal n; `angles` is scratch space.
+double widestGap(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
+                 std::vector<double>& angles) {
+  const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
+  const int* nb = c.neighbours(p);
+  angles.clear();
+  for (int e = 0; e < c.neighbourCount(p); ++e) {
+    const Eigen::Vector3d d = c.pos[nb[e]] - c.pos[p];
+    angles.push_back(std::atan2(d.dot(w), d.dot(u)));
+  }
+  if (angles.empty()) return 2 * M_PI;
+  std::sort(angles.begin(), angles.end());
+  double gap = angles.front() + 2 * M_PI - angles.back();
+  for (std::size_t a = 1; a < angles.size(); ++a) gap = std::max(gap, angles[a] - angles[a - 1]);
+  return gap;
 }
 
 } // namespace
@@ -193,6 +218,24 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
 #endif
   for (int p = 0; p < n; ++p)
     if (out.usable[p]) out.surface_normals[p] = planeNormal(out, p);
+
+  // Rims of gaps reach twice as far (see kRimGap). Decided on the kNN reach of every point
+  // before any grows, so the result does not depend on the order or the thread count.
+  std::vector<char> rim(n, 0);
+#ifdef _OPENMP
+#pragma omp parallel
+#endif
+  {
+    std::vector<double> angles;
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int p = 0; p < n; ++p)
+      if (out.surface_normals[p].squaredNorm() > 0 && out.knn_count[p] >= 5)
+        rim[p] = widestGap(out, p, out.surface_normals[p], angles) > kRimGap;
+  }
+  for (int p = 0; p < n; ++p)
+    if (rim[p]) out.reach2[p] *= kRimReach * kRimReach;
   return true;
 }
 

@@ -96,6 +96,8 @@ std::string validateParameters(const Parameters& p) {
     why << "retry passes must not be negative (got " << p.retry_passes << ")";
   else if (p.max_hole_edges < 0)
     why << "maximum hole size must not be negative (got " << p.max_hole_edges << ")";
+  else if (p.min_tunnel_edges < 3)
+    why << "minimum tunnel outline must be at least 3 edges (got " << p.min_tunnel_edges << ")";
   else if (!p.up.allFinite() || p.up.norm() == 0)
     why << "up axis must be a finite non-zero vector";
   return why.str();

@@ -9,7 +9,7 @@ tmp="$2"
 rm -rf "$tmp" && mkdir -p "$tmp"
 fail=0
 
-"$prog" --shapes sphere --sizes 2000 --noise 0 --repeat 1 --methods ipd,gp3 --files none \
+"$prog" --shapes sphere --sizes 2000 --noise 0 --sampling blue --repeat 1 --methods ipd,gp3 --files none \
   --csv "$tmp/bench.csv" --markdown "$tmp/bench.md" 2>"$tmp/stderr.txt"
 code=$?
 if [ "$code" -ne 0 ]; then

@@ -199,6 +199,27 @@ Points thinToCount(const Points& cand, std::size_t n, double area,
   return best;
 }
 
+// The sample proper: thinned to blue noise, or the first n candidates, which are independent and
+// area-uniform (accepted with probability 1 / shape^2 where the shape sets a density). Forced
+// points (edges, borders) belong to the blue-noise construction only: a scanner has none.
+Points pick(Sampling mode, const Points& cand, std::size_t n, double area,
+            const std::function<Points(double)>& forced = {}, const Field& shape = {},
+            double shape_max = 1.0, std::uint64_t seed = 0) {
+  if (mode == Sampling::BlueNoise) return thinToCount(cand, n, area, forced, shape, shape_max);
+  Rng rng(seed ^ 0xA5A5A5A5A5A5A5A5ull);
+  Points out;
+  out.reserve(n);
+  for (const Vec3& p : cand) {
+    if (out.size() == n) break;
+    if (shape) {
+      const double s = shape(p);
+      if (rng.uniform() * s * s > 1.0) continue;
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
 std::size_t candidateCount(std::size_t n) {
   return std::max<std::size_t>(kCandidatesPerPoint * n, 2000);
 }
@@ -240,7 +261,7 @@ struct TorusChain {
   double halfLength() const { return 0.5 * (count - 1) * pitch + R + r; }
 };
 
-Sample torusChain(const TorusChain& chain, std::size_t n, std::uint64_t seed) {
+Sample torusChain(const TorusChain& chain, std::size_t n, std::uint64_t seed, Sampling mode) {
   Rng rng(seed);
   const double shell = 0.3 * chain.r, lx = chain.halfLength() + shell;
   const double ly = chain.R + chain.r + shell, lz = chain.r + shell;
@@ -259,7 +280,8 @@ Sample torusChain(const TorusChain& chain, std::size_t n, std::uint64_t seed) {
   }
   Sample s;
   const double area = chain.count * 4.0 * kPi * kPi * chain.R * chain.r;
-  s.points = thinToCount(cand, n, area);
+  s.points = pick(mode, cand, n, area);
+  s.sampling = mode;
   s.outward = [chain](const Vec3& p) {
     Vec3 g;
     chain.eval(p, g);
@@ -293,19 +315,21 @@ Vec3 slabCore(const Vec3& p, double a) {
 
 } // namespace
 
-Sample sphere(std::size_t n, std::uint64_t seed, double radius, const Eigen::Vector3d& centre) {
+Sample sphere(std::size_t n, std::uint64_t seed, double radius, const Eigen::Vector3d& centre,
+              Sampling mode) {
   Rng rng(seed);
   Points cand(candidateCount(n));
   for (Vec3& p : cand) p = centre + radius * rng.onUnitSphere();
   Sample s;
-  s.points = thinToCount(cand, n, 4.0 * kPi * radius * radius);
+  s.points = pick(mode, cand, n, 4.0 * kPi * radius * radius);
+  s.sampling = mode;
   s.outward = [centre](const Vec3& p) { return Vec3((p - centre).normalized()); };
   s.distance = [centre, radius](const Vec3& p) { return std::abs((p - centre).norm() - radius); };
   s.name = "sphere";
   return s;
 }
 
-Sample torus(std::size_t n, std::uint64_t seed, double R, double r) {
+Sample torus(std::size_t n, std::uint64_t seed, double R, double r, Sampling mode) {
   Rng rng(seed);
   Points cand;
   while (cand.size() < candidateCount(n)) {
@@ -317,7 +341,8 @@ Sample torus(std::size_t n, std::uint64_t seed, double R, double r) {
     cand.emplace_back(rho * std::cos(u), rho * std::sin(u), r * std::sin(v));
   }
   Sample s;
-  s.points = thinToCount(cand, n, 4.0 * kPi * kPi * R * r);
+  s.points = pick(mode, cand, n, 4.0 * kPi * kPi * R * r);
+  s.sampling = mode;
   s.outward = [R](const Vec3& p) { return torusNormal(p, R); };
   s.distance = [R, r](const Vec3& p) {
     return std::abs(std::hypot(std::hypot(p.x(), p.y()) - R, p.z()) - r);
@@ -329,14 +354,14 @@ Sample torus(std::size_t n, std::uint64_t seed, double R, double r) {
 
 // Tube radius 0.5 and hole radius 0.5 (R = 1): for a given point count this balance maximises the
 // thinnest feature measured in spacings. The pitch leaves the holes untouched by the neighbours.
-Sample genus2(std::size_t n, std::uint64_t seed) {
-  return torusChain({2, 1.0, 0.5, 2.2, 0.25}, n, seed);
+Sample genus2(std::size_t n, std::uint64_t seed, Sampling mode) {
+  return torusChain({2, 1.0, 0.5, 2.2, 0.25}, n, seed, mode);
 }
-Sample genus3(std::size_t n, std::uint64_t seed) {
-  return torusChain({3, 1.0, 0.5, 2.2, 0.25}, n, seed);
+Sample genus3(std::size_t n, std::uint64_t seed, Sampling mode) {
+  return torusChain({3, 1.0, 0.5, 2.2, 0.25}, n, seed, mode);
 }
 
-Sample cube(std::size_t n, std::uint64_t seed, double side) {
+Sample cube(std::size_t n, std::uint64_t seed, double side, Sampling mode) {
   const double h = 0.5 * side;
   Rng rng(seed);
   Points cand(candidateCount(n));
@@ -361,7 +386,8 @@ Sample cube(std::size_t n, std::uint64_t seed, double side) {
     return f;
   };
   Sample s;
-  s.points = thinToCount(cand, n, 6.0 * side * side, edges);
+  s.points = pick(mode, cand, n, 6.0 * side * side, edges);
+  s.sampling = mode;
   s.outward = cubeNormal;
   s.distance = [h](const Vec3& p) {
     const Vec3 q = p.cwiseAbs() - Vec3::Constant(h); // per axis, how far outside the faces
@@ -372,7 +398,7 @@ Sample cube(std::size_t n, std::uint64_t seed, double side) {
   return s;
 }
 
-Sample planeWithHole(std::size_t n, std::uint64_t seed) {
+Sample planeWithHole(std::size_t n, std::uint64_t seed, Sampling mode) {
   constexpr double kHole = 0.35;
   Rng rng(seed);
   Points cand;
@@ -394,7 +420,8 @@ Sample planeWithHole(std::size_t n, std::uint64_t seed) {
     return f;
   };
   Sample s;
-  s.points = thinToCount(cand, n, 4.0 - kPi * kHole * kHole, boundaries);
+  s.points = pick(mode, cand, n, 4.0 - kPi * kHole * kHole, boundaries);
+  s.sampling = mode;
   s.outward = [](const Vec3&) { return Vec3::UnitZ(); };
   s.distance = [hole = kHole](const Vec3& p) {
     // Nearest point of the region in its plane: into the square, then out of the hole.
@@ -409,11 +436,12 @@ Sample planeWithHole(std::size_t n, std::uint64_t seed) {
   return s;
 }
 
-Sample twoSpheres(std::size_t n, std::uint64_t seed) {
-  Sample a = sphere(n / 2, seed), b = sphere(n - n / 2, seed ^ 0x9E3779B97F4A7C15ull);
+Sample twoSpheres(std::size_t n, std::uint64_t seed, Sampling mode, double gap) {
+  Sample a = sphere(n / 2, seed, 1.0, Vec3::Zero(), mode);
+  Sample b = sphere(n - n / 2, seed ^ 0x9E3779B97F4A7C15ull, 1.0, Vec3::Zero(), mode);
   const double na = static_cast<double>(a.points.size()), nb = static_cast<double>(b.points.size());
   const double spacing = (meanSpacing(a.points) * na + meanSpacing(b.points) * nb) / (na + nb);
-  const Vec3 offset(1.0 + 3.0 * spacing, 0.0, 0.0); // surface gap = 6 spacings
+  const Vec3 offset(1.0 + 0.5 * gap * spacing, 0.0, 0.0);
   Sample s;
   for (const Vec3& p : a.points) s.points.push_back(p - offset);
   for (const Vec3& p : b.points) s.points.push_back(p + offset);
@@ -425,10 +453,11 @@ Sample twoSpheres(std::size_t n, std::uint64_t seed) {
   };
   s.components = 2;
   s.name = "twoSpheres";
+  s.sampling = mode;
   return s;
 }
 
-Sample thinSlab(std::size_t n, std::uint64_t seed) {
+Sample thinSlab(std::size_t n, std::uint64_t seed, Sampling mode) {
   constexpr double a = 1.0;
   // The offset h depends on the spacing, which depends (weakly) on the area and hence on h.
   double h =
@@ -446,7 +475,7 @@ Sample thinSlab(std::size_t n, std::uint64_t seed) {
         cand.push_back(slabCore(p, a) + h * d.normalized());
     }
     const double area = 8.0 * a * a + 8.0 * a * kPi * h + 4.0 * kPi * h * h;
-    s.points = thinToCount(cand, n, area);
+    s.points = pick(mode, cand, n, area);
     const double spacing = meanSpacing(s.points);
     if (round == 2 || spacing == 0) break; // spacing is 0 for fewer than two points
     // Sheets 2h = 4 spacings apart; the cap keeps tiny n (< ~50) from inflating it into a box.
@@ -459,10 +488,11 @@ Sample thinSlab(std::size_t n, std::uint64_t seed) {
   // The surface is the offset of a convex core, so the distance to it is the core's minus h.
   s.distance = [h](const Vec3& p) { return std::abs((p - slabCore(p, a)).norm() - h); };
   s.name = "thinSlab";
+  s.sampling = mode;
   return s;
 }
 
-Sample nonUniformSphere(std::size_t n, std::uint64_t seed) {
+Sample nonUniformSphere(std::size_t n, std::uint64_t seed, Sampling mode) {
   Rng rng(seed);
   Points cand(candidateCount(n));
   for (Vec3& p : cand) p = rng.onUnitSphere();
@@ -470,7 +500,8 @@ Sample nonUniformSphere(std::size_t n, std::uint64_t seed) {
   const Field shape = [](const Vec3& p) { return std::exp2(0.5 * (p.z() + 1.0)); };
   const double effective_area = 2.0 * kPi * 0.75 / std::log(2.0); // integral of 1 / shape^2
   Sample s;
-  s.points = thinToCount(cand, n, effective_area, {}, shape, 2.0);
+  s.points = pick(mode, cand, n, effective_area, {}, shape, 2.0, seed);
+  s.sampling = mode;
   s.outward = [](const Vec3& p) { return Vec3(p.normalized()); };
   s.distance = [](const Vec3& p) { return std::abs(p.norm() - 1.0); };
   s.name = "nonUniformSphere";
@@ -495,18 +526,30 @@ double minSpacing(const Points& pts) {
   return d.empty() ? 0.0 : *std::min_element(d.begin(), d.end());
 }
 
-const std::vector<std::pair<std::string, Sampler>>& allSamplers() {
-  static const std::vector<std::pair<std::string, Sampler>> all = {
-      {"sphere", [](std::size_t n, std::uint64_t s) { return sphere(n, s); }},
-      {"torus", [](std::size_t n, std::uint64_t s) { return torus(n, s); }},
-      {"genus2", genus2},
-      {"genus3", genus3},
-      {"cube", [](std::size_t n, std::uint64_t s) { return cube(n, s); }},
-      {"planeWithHole", planeWithHole},
-      {"twoSpheres", twoSpheres},
-      {"thinSlab", thinSlab},
-      {"nonUniformSphere", nonUniformSphere}};
-  return all;
+namespace {
+std::vector<std::pair<std::string, Sampler>> samplersFor(Sampling m) {
+  using N = std::size_t;
+  using S = std::uint64_t;
+  return {{"sphere", [m](N n, S s) { return sphere(n, s, 1.0, Vec3::Zero(), m); }},
+          {"torus", [m](N n, S s) { return torus(n, s, 1.0, 0.4, m); }},
+          {"genus2", [m](N n, S s) { return genus2(n, s, m); }},
+          {"genus3", [m](N n, S s) { return genus3(n, s, m); }},
+          {"cube", [m](N n, S s) { return cube(n, s, 1.0, m); }},
+          {"planeWithHole", [m](N n, S s) { return planeWithHole(n, s, m); }},
+          {"twoSpheres", [m](N n, S s) { return twoSpheres(n, s, m); }},
+          {"thinSlab", [m](N n, S s) { return thinSlab(n, s, m); }},
+          {"nonUniformSphere", [m](N n, S s) { return nonUniformSphere(n, s, m); }}};
+}
+} // namespace
+
+const std::vector<std::pair<std::string, Sampler>>& allSamplers(Sampling mode) {
+  static const auto blue = samplersFor(Sampling::BlueNoise);
+  static const auto random = samplersFor(Sampling::Random);
+  return mode == Sampling::Random ? random : blue;
+}
+
+const char* samplingName(Sampling mode) {
+  return mode == Sampling::Random ? "random" : "blue";
 }
 
 } // namespace pcl_ipd_test

@@ -1,9 +1,10 @@
 // Seeded, deterministic point samplers of analytic shapes for the pcl_ipd tests.
 //
-// The samples are blue-noise-like (greedy Poisson-disk thinning of a dense candidate set), because
-// the reconstruction is expected to produce a watertight mesh from clean input. Randomness comes
-// from std::mt19937_64 with hand-written uniform/normal transforms: the std distributions are not
-// specified bit-for-bit, so they would make the samples differ between standard libraries.
+// Two samplings of each shape. Blue noise (greedy Poisson-disk thinning of a dense candidate set)
+// is the easy case. Random (independent, area-uniform points) has the clusters and gaps of real
+// scans: it is where spurious holes and handles show, so the topology tests run on both. Randomness
+// comes from std::mt19937_64 with hand-written uniform/normal transforms: the std distributions are
+// not specified bit-for-bit, so they would make the samples differ between standard libraries.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +23,11 @@ namespace pcl_ipd_test {
 using Points = std::vector<Eigen::Vector3d>;
 using Triangles = std::vector<std::array<int, 3>>;
 
+enum class Sampling {
+  BlueNoise, ///< near-uniform: no two points closer than about half the mean spacing
+  Random,    ///< independent uniform points on the area (density-weighted where a shape has one)
+};
+
 struct Sample {
   Points points;
   // Unit outward normal of the surface near a point; defined everywhere near the surface, so it can
@@ -36,35 +42,44 @@ struct Sample {
   int components = 1;
   bool closed = true;
   std::string name;
+  Sampling sampling = Sampling::BlueNoise;
 };
 
 // n is the approximate point count: the result is within +-15% of it, typically within 2%.
 // Cost is roughly linear, about 1 s per 100k points.
 Sample sphere(std::size_t n, std::uint64_t seed, double radius = 1.0,
-              const Eigen::Vector3d& centre = Eigen::Vector3d::Zero());
-Sample torus(std::size_t n, std::uint64_t seed, double R = 1.0, double r = 0.4);
+              const Eigen::Vector3d& centre = Eigen::Vector3d::Zero(),
+              Sampling mode = Sampling::BlueNoise);
+Sample torus(std::size_t n, std::uint64_t seed, double R = 1.0, double r = 0.4,
+             Sampling mode = Sampling::BlueNoise);
 // A row of two / three smoothly blended tori. Tube and hole diameters are both >= 8 mean spacings
 // at n = 3000 (they scale with sqrt(n)).
-Sample genus2(std::size_t n, std::uint64_t seed);
-Sample genus3(std::size_t n, std::uint64_t seed);
+Sample genus2(std::size_t n, std::uint64_t seed, Sampling mode = Sampling::BlueNoise);
+Sample genus3(std::size_t n, std::uint64_t seed, Sampling mode = Sampling::BlueNoise);
 // Axis-aligned cube centred at the origin; all 8 corners and evenly spaced points on the 12 edges
 // are included so that the sharp features are present in the data.
-Sample cube(std::size_t n, std::uint64_t seed, double side = 1.0);
+Sample cube(std::size_t n, std::uint64_t seed, double side = 1.0,
+            Sampling mode = Sampling::BlueNoise);
 // [-1,1]^2 at z = 0 minus the disk of radius 0.35; both boundaries carry evenly spaced points.
 // Open surface (closed = false), genus 0, two boundary loops.
-Sample planeWithHole(std::size_t n, std::uint64_t seed);
-// Two unit spheres on the x axis whose surfaces are 6 mean spacings apart.
-Sample twoSpheres(std::size_t n, std::uint64_t seed);
+Sample planeWithHole(std::size_t n, std::uint64_t seed, Sampling mode = Sampling::BlueNoise);
+// Two unit spheres on the x axis whose surfaces are `gap` mean spacings apart: at 3 spacings
+// every kNN list near the gap reaches the other sphere.
+Sample twoSpheres(std::size_t n, std::uint64_t seed, Sampling mode = Sampling::BlueNoise,
+                  double gap = 3.0);
 // A flat square of half-width 1 in the xy plane offset by h (two sheets joined by half-cylinder
 // rims), with h chosen so that the sheets are 4 mean spacings apart. h is capped at 0.25, which
 // only matters below n ~ 50.
-Sample thinSlab(std::size_t n, std::uint64_t seed);
+Sample thinSlab(std::size_t n, std::uint64_t seed, Sampling mode = Sampling::BlueNoise);
 // Unit sphere whose point density varies smoothly by a factor 4 between the poles (z = +1 sparse).
-Sample nonUniformSphere(std::size_t n, std::uint64_t seed);
+Sample nonUniformSphere(std::size_t n, std::uint64_t seed, Sampling mode = Sampling::BlueNoise);
 
 using Sampler = std::function<Sample(std::size_t, std::uint64_t)>;
 // Every sampler above with its default shape parameters, by name, in a fixed order.
-const std::vector<std::pair<std::string, Sampler>>& allSamplers();
+const std::vector<std::pair<std::string, Sampler>>&
+allSamplers(Sampling mode = Sampling::BlueNoise);
+// "blue" or "random", as in test names and bench labels.
+const char* samplingName(Sampling mode);
 
 // Gaussian displacement along outward(p), sigma = sigma_in_spacings * meanSpacing(points).
 void addNoise(Sample& sample, double sigma_in_spacings, std::uint64_t seed);

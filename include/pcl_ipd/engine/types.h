@@ -38,8 +38,12 @@ struct Parameters {
   double theta = M_PI / 4.0;
   /// Candidate ranking.
   EnergyMode energy = EnergyMode::Literal;
-  /// Candidates whose triangle has a smaller angle are never taken (degeneracy guard), radians.
-  double min_triangle_angle = 1.0 * M_PI / 180.0;
+  /// No triangle with a smaller angle is ever made (degeneracy guard), radians. Random and
+  /// scanned samples hold pairs of points far closer than the spacing (on a uniform random
+  /// sample, about one point in a thousand lies within 0.05 spacings of another), and a point
+  /// that close to another can only be meshed with angles of that order: a larger guard leaves
+  /// a crack there. CGAL's advancing front makes angles down to the same order on such samples.
+  double min_triangle_angle = 0.1 * M_PI / 180.0;
   /// Largest angle between the normals of a new triangle and each mesh triangle it shares an
   /// edge with, radians, in (0, pi). pi/2 is the paper's face F1 (candidates strictly in front
   /// of the edge); a little more lets the front cross 90-degree creases (CAD parts, boxes).
@@ -55,6 +59,11 @@ struct Parameters {
   int retry_passes = 2;
   /// Boundary loops with at most this many edges are closed by ear clipping (0: off).
   int max_hole_edges = 8;
+  /// A triangle joining two front loops of one component adds a handle. Such triangles wait
+  /// until growth has stopped everywhere else, and are then made only where both loops have
+  /// at least this many edges: what a real tunnel leaves are two loops round its cross-section,
+  /// while a loop shorter than this is a hole, closed (or left) as a hole.
+  int min_tunnel_edges = 12;
   /// The seed triangle of a component is oriented so that its normal agrees with this axis.
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   /// When normals are supplied, use them to orient seed triangles.

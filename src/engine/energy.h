@@ -9,7 +9,8 @@ namespace pcl_ipd {
 namespace detail {
 
 /// E0 = (L_PQ^2 + L_PR^2 + L_QR^2) (L_PR^2 + L_QR^2 - L_PQ^2) / A_PQR: max angle at R, min
-/// length. Positive for every non-degenerate R because PQ is P's nearest pair (its side PR is at least as long, so the angle at R is acute).
+/// length. Positive for every non-degenerate R because PQ is P's nearest pair (its side PR is at
+/// least as long, so the angle at R is acute).
 double seedEnergy(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r);
 
 /// E' of candidate g for edge (i,j), eq. (8); `HalfAngle` replaces cot(angle at g) by

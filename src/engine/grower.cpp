@@ -314,11 +314,10 @@ bool Grower::admissible(int a, int b, int c, const IndexedTriangle* pending,
     }
   }
   if (!alongSurface(a, b, c) || !fansStayFlat(a, b, c)) return false;
-  if (pending ? !integrity_.fits(a, b, c, *pending) : !integrity_.fits(a, b, c)) return false;
   // Triangles that do not intersect can still overlap along the surface: on a curved surface a
   // long edge (across a gap in the sampling) passes under its neighbours. Such a stack is a fold
   // that later leaves holes that nothing can close, or handles.
-  return !integrity_.coversMesh(a, b, c);
+  return integrity_.clear(a, b, c, pending);
 }
 
 // The topological cases of docs/algorithm.md §5 for the new triangle (i, j, g) on front edge i->j.

@@ -215,30 +215,45 @@ bool overlap2D(const Eigen::Vector2d t[3], const Eigen::Vector2d u[3], double to
 
 } // namespace
 
-bool IntegrityChecker::coversMesh(int a, int b, int c) {
+bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra) {
   const IndexedTriangle t = make(a, b, c);
+  if (extra && trianglesConflict(t, *extra)) return false;
   const Vec n = (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).normalized();
   const Vec u = n.unitOrthogonal(), w = n.cross(u);
   double size = 0;
   for (int s = 0; s < 3; ++s) size = std::max(size, (t.p[s] - t.p[(s + 1) % 3]).norm());
+  // Lying over the mesh is judged against triangles within half the new one's size of its
+  // plane; meeting it, against those whose boxes touch its own (with a rounding margin).
   const double reach = 0.5 * size;
-  const Vec lo = t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]) - Vec::Constant(reach);
-  const Vec hi = t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2]) + Vec::Constant(reach);
-  grid_.query(lo, hi, ids_);
+  const Vec lo = t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]);
+  const Vec hi = t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2]);
+  const Vec pad = Vec::Constant(kTol * 10 * ((hi - lo).norm() + 1e-300));
+  const Vec meet_lo = lo - pad, meet_hi = hi + pad;
+  // A triangle overlapping this one along n, all within `reach` of its plane, has a point in
+  // the prism swept by this one along +-reach n, whose box is this one's widened by reach |n|.
+  const Vec sweep = reach * n.cwiseAbs() + pad;
+  grid_.query(lo - sweep, hi + sweep, ids_);
   Eigen::Vector2d pt[3], pu[3];
   for (int s = 0; s < 3; ++s) pt[s] = {(t.p[s] - t.p[0]).dot(u), (t.p[s] - t.p[0]).dot(w)};
   for (int id : ids_) {
     if (!mesh_.alive(id)) continue;
     const Triangle& o = mesh_.triangles()[id];
+    const IndexedTriangle other = make(o[0], o[1], o[2]);
     bool near = true;
-    for (int s = 0; s < 3 && near; ++s) {
-      const Vec d = pos_[o[s]] - t.p[0];
-      near = std::abs(d.dot(n)) < reach;
+    Vec olo = other.p[0], ohi = other.p[0];
+    for (int s = 0; s < 3; ++s) {
+      const Vec d = other.p[s] - t.p[0];
+      near = near && std::abs(d.dot(n)) < reach;
       pu[s] = {d.dot(u), d.dot(w)};
+      olo = olo.cwiseMin(other.p[s]);
+      ohi = ohi.cwiseMax(other.p[s]);
     }
-    if (near && overlap2D(pt, pu, 1e-6 * size)) return true;
+    if (near && overlap2D(pt, pu, 1e-6 * size)) return false;
+    const bool boxes_meet =
+        (olo.array() <= meet_hi.array()).all() && (ohi.array() >= meet_lo.array()).all();
+    if (boxes_meet && trianglesConflict(t, other)) return false;
   }
-  return false;
+  return true;
 }
 
 IndexedTriangle IntegrityChecker::make(int a, int b, int c) const {
@@ -263,10 +278,6 @@ bool IntegrityChecker::fits(int a, int b, int c) {
     if (trianglesConflict(t, make(tri[0], tri[1], tri[2]))) return false;
   }
   return true;
-}
-
-bool IntegrityChecker::fits(int a, int b, int c, const IndexedTriangle& extra) {
-  return !trianglesConflict(make(a, b, c), extra) && fits(a, b, c);
 }
 
 } // namespace detail

@@ -41,13 +41,11 @@ public:
   IndexedTriangle make(int a, int b, int c) const;
   /// No existing triangle conflicts with (a,b,c).
   bool fits(int a, int b, int c);
-  /// (a,b,c) would lie over mesh that already exists: some nearby triangle, within half the
-  /// new triangle's size of its plane, overlaps it when both are seen along its normal. A front
-  /// merge (case E) across unmeshed surface never does; a bridge across a meshed strip between
-  /// two holes does, and would add a spurious handle.
-  bool coversMesh(int a, int b, int c);
-  /// Same, also against one extra triangle not yet in the mesh (the first half of a merge).
-  bool fits(int a, int b, int c, const IndexedTriangle& extra);
+  /// fits(), and (a,b,c) would not lie over mesh that already exists: no nearby triangle,
+  /// within half the new triangle's size of its plane, overlaps it when both are seen along
+  /// its normal. `extra`, when given, is a triangle not yet in the mesh that (a,b,c) must not
+  /// conflict with either. One grid query serves both tests.
+  bool clear(int a, int b, int c, const IndexedTriangle* extra = nullptr);
 
 private:
   const std::vector<Eigen::Vector3d>& pos_;

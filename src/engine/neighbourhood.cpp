@@ -17,11 +17,10 @@ constexpr double kDuplicateRelativeDistance = 1e-6;
 // as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
 constexpr double kPlanarVariation = 0.05;
 
-// A point whose neighbours leave an empty sector wider than this around it, seen along its plane
-// normal, sits at the rim of a gap in the sampling (a void in a random sample, the end of a
-// scan line): its kNN list all lies on one side.
-constexpr double kRimGap = M_PI / 2;
-// Such a point's reach grows by this factor, so that edges can cross the gap to the far rim.
+// A point whose neighbours leave an empty sector wider than 90 degrees around it, seen along its
+// plane normal, sits at the rim of a gap in the sampling (a void in a random sample, the end of
+// a scan line): its kNN list all lies on one side (see onRim). Such a point's reach grows by this
+// factor, so that edges can cross the gap to the far rim.
 constexpr double kRimReach = 2.0;
 
 struct Entry {
@@ -100,22 +99,36 @@ Eigen::Vector3d planeNormal(const PreparedCloud& c, int p) {
   return eig.eigenvectors().col(0).normalized();
 }
 
-// Widest empty angular sector around p among its neighbours, projected into the plane with
-// normal n; `angles` is scratch space.
-double widestGap(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
-                 std::vector<double>& angles) {
+// Monotone in the angle of (x, y) over [0, 4), without a trigonometric call.
+double pseudoAngle(double x, double y) {
+  const double r = std::abs(x) + std::abs(y);
+  if (y >= 0) return x >= 0 ? y / r : 1 - x / r;
+  return x < 0 ? 2 - y / r : 3 + x / r;
+}
+
+// Whether the neighbours of p leave an empty sector wider than 90 degrees around it, seen along
+// the plane normal n. Sorted by pseudo-angle, the neighbours' directions are in angular order;
+// a step from a to b is wider than 90 degrees unless b lies in a's counter-clockwise quadrant.
+// `dirs` is scratch space.
+bool onRim(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
+           std::vector<std::pair<double, Eigen::Vector2d>>& dirs) {
   const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
   const int* nb = c.neighbours(p);
-  angles.clear();
+  dirs.clear();
   for (int e = 0; e < c.neighbourCount(p); ++e) {
     const Eigen::Vector3d d = c.pos[nb[e]] - c.pos[p];
-    angles.push_back(std::atan2(d.dot(w), d.dot(u)));
+    const Eigen::Vector2d q(d.dot(u), d.dot(w));
+    if (q.squaredNorm() > 0) dirs.push_back({pseudoAngle(q.x(), q.y()), q});
   }
-  if (angles.empty()) return 2 * M_PI;
-  std::sort(angles.begin(), angles.end());
-  double gap = angles.front() + 2 * M_PI - angles.back();
-  for (std::size_t a = 1; a < angles.size(); ++a) gap = std::max(gap, angles[a] - angles[a - 1]);
-  return gap;
+  if (dirs.size() < 2) return true;
+  std::sort(dirs.begin(), dirs.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t a = 0; a < dirs.size(); ++a) {
+    const Eigen::Vector2d& x = dirs[a].second;
+    const Eigen::Vector2d& y = dirs[(a + 1) % dirs.size()].second;
+    if (x.x() * y.y() - x.y() * y.x() < 0 || x.dot(y) < 0) return true;
+  }
+  return false;
 }
 
 } // namespace
@@ -219,20 +232,20 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   for (int p = 0; p < n; ++p)
     if (out.usable[p]) out.surface_normals[p] = planeNormal(out, p);
 
-  // Rims of gaps reach twice as far (see kRimGap). Decided on the kNN reach of every point
+  // Rims of gaps reach twice as far (see kRimReach). Decided on the kNN reach of every point
   // before any grows, so the result does not depend on the order or the thread count.
   std::vector<char> rim(n, 0);
 #ifdef _OPENMP
 #pragma omp parallel
 #endif
   {
-    std::vector<double> angles;
+    std::vector<std::pair<double, Eigen::Vector2d>> dirs;
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
     for (int p = 0; p < n; ++p)
       if (out.surface_normals[p].squaredNorm() > 0 && out.knn_count[p] >= 5)
-        rim[p] = widestGap(out, p, out.surface_normals[p], angles) > kRimGap;
+        rim[p] = onRim(out, p, out.surface_normals[p], dirs);
   }
   for (int p = 0; p < n; ++p)
     if (rim[p]) out.reach2[p] *= kRimReach * kRimReach;

@@ -14,6 +14,8 @@ using Vec = Eigen::Vector3d;
 // Relative tolerance of every predicate below: distances are compared with kTol times the
 // size of the configuration, never with an absolute number.
 constexpr double kTol = 1e-9;
+// Triangles within 45 degrees of parallel count as stacked when they overlap along the normal.
+constexpr double kStackCos = 0.7071067811865476;
 
 double scaleOf(const IndexedTriangle& t, const IndexedTriangle& u) {
   double s = 0;
@@ -248,7 +250,10 @@ bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra) 
       olo = olo.cwiseMin(other.p[s]);
       ohi = ohi.cwiseMax(other.p[s]);
     }
-    if (near && overlap2D(pt, pu, 1e-6 * size)) return false;
+    // Only a nearly parallel (or antiparallel) neighbour can stack: across a crease the faces
+    // of the other side project onto this triangle too, and are no fold.
+    if (near && std::abs(mesh_.normal(id).dot(n)) >= kStackCos && overlap2D(pt, pu, 1e-6 * size))
+      return false;
     const bool boxes_meet =
         (olo.array() <= meet_hi.array()).all() && (ohi.array() >= meet_lo.array()).all();
     if (boxes_meet && trianglesConflict(t, other)) return false;

@@ -159,11 +159,18 @@ void Grower::run() {
   }
   // Once everything is seeded, fronts of different components may meet and zip.
   retryBoundaries(settled_);
-  // The tunnel pass: every edge still open may now make a handle where tunnelAllowed() says
-  // so; a handle joins two loops, whose other edges then get their chance again too.
-  tunnel_pass_ = true;
-  if (handles_waiting_) retryBoundaries(settled_);
   if (!cancelled_) reportProgress("growth");
+}
+
+bool Grower::tunnelPass() {
+  tunnel_pass_ = true;
+  if (!handles_waiting_ || cancelled_) return false;
+  const std::size_t before = mesh_.triangles().size();
+  drain(); // what hole filling queued
+  settled_.insert(settled_.end(), boundary_edges_.begin(), boundary_edges_.end());
+  boundary_edges_.clear();
+  retryBoundaries(settled_);
+  return mesh_.triangles().size() != before;
 }
 
 void Grower::drain() {

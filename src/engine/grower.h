@@ -22,7 +22,11 @@ public:
   Grower(const PreparedCloud& cloud, const Parameters& params, const EngineCallbacks& callbacks);
 
   /// Seeds and grows every component, then retries boundary edges. Stops early on cancel.
+  /// Handles are refused meanwhile (docs/algorithm.md §5).
   void run();
+  /// After run() and the closing of small holes: retries every open edge with handles allowed
+  /// between long loops. Returns whether it added anything.
+  bool tunnelPass();
 
   MeshState& mesh() { return mesh_; }
   const MeshState& mesh() const { return mesh_; }

@@ -135,8 +135,13 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   r.times.growth = since(t0);
 
   t0 = Clock::now();
-  if (!grower.cancelled() && p.max_hole_edges >= 3 && grower.reportProgress("holes"))
+  const bool fill = p.max_hole_edges >= 3;
+  if (!grower.cancelled() && fill && grower.reportProgress("holes"))
     r.holes_filled = detail::fillSmallHoles(grower, p.max_hole_edges);
+  // Handles only once holes are closed: loops still open then are tunnels, or holes that
+  // nothing closes (docs/algorithm.md §5).
+  if (grower.tunnelPass() && fill && !grower.cancelled())
+    r.holes_filled += detail::fillSmallHoles(grower, p.max_hole_edges);
   if (!grower.cancelled()) grower.retireActiveFront();
   r.times.holes = since(t0);
 

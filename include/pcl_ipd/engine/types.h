@@ -60,10 +60,11 @@ struct Parameters {
   /// Boundary loops with at most this many edges are closed by ear clipping (0: off).
   int max_hole_edges = 8;
   /// A triangle joining two front loops of one component adds a handle. Such triangles wait
-  /// until growth has stopped everywhere else, and are then made only where both loops have
-  /// at least this many edges: what a real tunnel leaves are two loops round its cross-section,
-  /// while a loop shorter than this is a hole, closed (or left) as a hole.
-  int min_tunnel_edges = 12;
+  /// until growth has stopped everywhere else and small holes are closed, and are then made
+  /// only where both loops have at least this many edges: what a real tunnel leaves are two
+  /// loops round its cross-section (6 and 9 edges at the thinnest handle of the 4,500-point
+  /// fertility model), while a shorter loop is a hole.
+  int min_tunnel_edges = 6;
   /// The seed triangle of a component is oriented so that its normal agrees with this axis.
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   /// When normals are supplied, use them to orient seed triangles.

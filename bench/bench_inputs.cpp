@@ -74,9 +74,9 @@ Input makeShapeInput(const pcl_ipd_test::Sample& clean, std::size_t requested, d
   Input in;
   char sigma[32] = "";
   if (noise > 0) std::snprintf(sigma, sizeof(sigma), " σ=%g", noise);
-  // Random samples are a family of their own: they group, and time out, apart from blue noise.
-  const bool random = s.sampling == pcl_ipd_test::Sampling::Random;
-  in.family = random ? s.name + " random" : s.name;
+  // Other samplings are families of their own: they group, and time out, apart from blue noise.
+  const bool blue = s.sampling == pcl_ipd_test::Sampling::BlueNoise;
+  in.family = blue ? s.name : s.name + " " + pcl_ipd_test::samplingName(s.sampling);
   in.name = in.family + " " + sizeLabel(requested) + sigma;
   in.sampled = true;
   in.requested = requested;

@@ -28,8 +28,9 @@ void printUsage(std::FILE* out) {
       "  --sizes LIST      points per shape, k and M allowed (default: 10k,100k,1M)\n"
       "  --noise LIST      noise levels, Gaussian sigma along the normal in mean spacings, 0 for\n"
       "                    none (default: 0,0.1)\n"
-      "  --sampling LIST   of blue,random: blue-noise or independent uniform samples of each\n"
-      "                    shape (default: blue,random)\n"
+      "  --sampling LIST   of blue,random,scan: blue-noise, independent uniform, or scan-line\n"
+      "                    samples (lines 3x farther apart than their points) of each shape\n"
+      "                    (default: blue,random)\n"
       "  --files LIST      .ply/.off/.pcd paths, or base names of the shipped data; 'none' for no\n"
       "                    files (default: bun_zipper.ply, the five .off meshes, lidar_sweep.pcd)\n"
       "Runs:\n"
@@ -150,8 +151,10 @@ Options parseOptions(int argc, char** argv) {
           o.sampling.push_back(pcl_ipd_test::Sampling::BlueNoise);
         else if (s == "random")
           o.sampling.push_back(pcl_ipd_test::Sampling::Random);
+        else if (s == "scan")
+          o.sampling.push_back(pcl_ipd_test::Sampling::ScanLines);
         else
-          usageError("--sampling: unknown sampling '" + s + "' (blue or random)");
+          usageError("--sampling: unknown sampling '" + s + "' (blue, random or scan)");
       }
       if (o.sampling.empty()) usageError("--sampling needs at least one of blue,random");
     } else if (arg == "--files") {

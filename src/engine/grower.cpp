@@ -4,6 +4,7 @@
 
 #include "engine/energy.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -126,7 +127,32 @@ bool Grower::joinsTwoLoops(int i, int g) const {
 // what a sphere leaves are short holes.
 bool Grower::tunnelAllowed(int i, int g) const {
   return tunnel_pass_ && !loopShorterThan(i, params_.min_tunnel_edges) &&
-         !loopShorterThan(g, params_.min_tunnel_edges);
+         !loopShorterThan(g, params_.min_tunnel_edges) && roundTunnel(i) && roundTunnel(g);
+}
+
+// A hole is a loop round missing surface: the plane that best fits it lies along the surface,
+// so the mesh at the loop faces along that plane's normal. A loop round a tunnel lies across
+// the surface: the mesh at it faces away from the tunnel's axis, across the plane's normal.
+bool Grower::roundTunnel(int v) const {
+  std::vector<int> loop;
+  for (int x = v; x >= 0 && static_cast<int>(loop.size()) < kMaxLoopWalk;) {
+    loop.push_back(x);
+    x = mesh_.frontOut(x);
+    if (x == v) break;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int x : loop) mean += pos_[x];
+  mean /= static_cast<double>(loop.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int x : loop) cov += (pos_[x] - mean) * (pos_[x] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(0);
+  double along = 0;
+  for (int x : loop)
+    along +=
+        std::abs(axis.dot(mesh_.normal(mesh_.frontTriangle(mesh_.findEdge(x, mesh_.frontOut(x))))));
+  return along < kTunnelFacing * static_cast<double>(loop.size());
 }
 
 void Grower::commit(const Triangle& t, int from, int to) {

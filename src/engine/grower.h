@@ -87,6 +87,15 @@ private:
   bool joinsTwoLoops(int i, int g) const;
   /// Whether such a handle may be made now.
   bool tunnelAllowed(int i, int g) const;
+  /// The front loop through v runs round a tunnel rather than round a hole.
+  bool roundTunnel(int v) const;
+  /// Loops are judged on at most this many of their vertices.
+  static constexpr int kMaxLoopWalk = 4096;
+  /// Mean |cos| between a loop's plane normal and the mesh normals along it, below which the
+  /// loop lies across the surface (round a tunnel). Measured: tunnel loops of fertility and
+  /// 3holes 0.22-0.70, tori 0.02-0.04; a flat hole at a scan's border 0.96; a hole on a sphere
+  /// scores below 0.8 only once it spans 74 degrees of arc.
+  static constexpr double kTunnelFacing = 0.8;
   int partRoot(int v) const;
   void joinParts(const Triangle& t);
 

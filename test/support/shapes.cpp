@@ -22,6 +22,8 @@ constexpr std::size_t kCandidatesPerPoint = 12;
 // Points per r^2 of area left by saturated greedy Poisson-disk thinning with radius r (random
 // sequential adsorption); only the first radius guess depends on it.
 constexpr double kThinningDensity = 0.6;
+// Scan lines: the gap between lines over the spacing of the points along one.
+constexpr double kScanAnisotropy = 3.0;
 
 class Rng {
 public:
@@ -206,6 +208,16 @@ Points pick(Sampling mode, const Points& cand, std::size_t n, double area,
             const std::function<Points(double)>& forced = {}, const Field& shape = {},
             double shape_max = 1.0, std::uint64_t seed = 0) {
   if (mode == Sampling::BlueNoise) return thinToCount(cand, n, area, forced, shape, shape_max);
+  if (mode == Sampling::ScanLines) {
+    // Lines y = j L, kScanAnisotropy times farther apart than the points along them.
+    // 0.75: greedy thinning leaves points about 1.3 radii apart along a line.
+    const double r = 0.75 * std::sqrt(area / (kScanAnisotropy * static_cast<double>(n)));
+    const double line = kScanAnisotropy * r;
+    Points band;
+    for (const Vec3& p : cand)
+      if (std::abs(p.y() - line * std::round(p.y() / line)) < 0.05 * line) band.push_back(p);
+    return thin({}, band, r, shape, shape_max);
+  }
   Rng rng(seed ^ 0xA5A5A5A5A5A5A5A5ull);
   Points out;
   out.reserve(n);
@@ -220,8 +232,10 @@ Points pick(Sampling mode, const Points& cand, std::size_t n, double area,
   return out;
 }
 
-std::size_t candidateCount(std::size_t n) {
-  return std::max<std::size_t>(kCandidatesPerPoint * n, 2000);
+// Scan lines keep only a band of the candidates (a tenth), so they need more.
+std::size_t candidateCount(std::size_t n, Sampling mode) {
+  const std::size_t per = kCandidatesPerPoint * (mode == Sampling::ScanLines ? 8 : 1);
+  return std::max<std::size_t>(per * n, 2000);
 }
 
 Vec3 torusNormal(const Vec3& p, double R) {
@@ -266,7 +280,7 @@ Sample torusChain(const TorusChain& chain, std::size_t n, std::uint64_t seed, Sa
   const double shell = 0.3 * chain.r, lx = chain.halfLength() + shell;
   const double ly = chain.R + chain.r + shell, lz = chain.r + shell;
   Points cand;
-  const std::size_t want = candidateCount(n);
+  const std::size_t want = candidateCount(n, mode);
   for (std::size_t tries = 0; cand.size() < want && tries < 100 * want; ++tries) {
     Vec3 p = rng.inBox(-Vec3(lx, ly, lz), Vec3(lx, ly, lz)), g;
     double f = chain.eval(p, g);
@@ -318,7 +332,7 @@ Vec3 slabCore(const Vec3& p, double a) {
 Sample sphere(std::size_t n, std::uint64_t seed, double radius, const Eigen::Vector3d& centre,
               Sampling mode) {
   Rng rng(seed);
-  Points cand(candidateCount(n));
+  Points cand(candidateCount(n, mode));
   for (Vec3& p : cand) p = centre + radius * rng.onUnitSphere();
   Sample s;
   s.points = pick(mode, cand, n, 4.0 * kPi * radius * radius);
@@ -332,7 +346,7 @@ Sample sphere(std::size_t n, std::uint64_t seed, double radius, const Eigen::Vec
 Sample torus(std::size_t n, std::uint64_t seed, double R, double r, Sampling mode) {
   Rng rng(seed);
   Points cand;
-  while (cand.size() < candidateCount(n)) {
+  while (cand.size() < candidateCount(n, mode)) {
     const double u = rng.uniform(0.0, 2.0 * kPi);
     const double v = rng.uniform(0.0, 2.0 * kPi);
     // Area element is proportional to R + r cos v: rejection makes the candidates area-uniform.
@@ -364,7 +378,7 @@ Sample genus3(std::size_t n, std::uint64_t seed, Sampling mode) {
 Sample cube(std::size_t n, std::uint64_t seed, double side, Sampling mode) {
   const double h = 0.5 * side;
   Rng rng(seed);
-  Points cand(candidateCount(n));
+  Points cand(candidateCount(n, mode));
   for (Vec3& p : cand) {
     const int face = std::min(5, static_cast<int>(6.0 * rng.uniform()));
     p = rng.inBox(Vec3::Constant(-h), Vec3::Constant(h));
@@ -402,7 +416,7 @@ Sample planeWithHole(std::size_t n, std::uint64_t seed, Sampling mode) {
   constexpr double kHole = 0.35;
   Rng rng(seed);
   Points cand;
-  while (cand.size() < candidateCount(n)) {
+  while (cand.size() < candidateCount(n, mode)) {
     const Vec3 p = rng.inBox(Vec3(-1, -1, 0), Vec3(1, 1, 0));
     if (p.norm() > kHole) cand.push_back(p);
   }
@@ -466,7 +480,7 @@ Sample thinSlab(std::size_t n, std::uint64_t seed, Sampling mode) {
   for (int round = 0;; ++round) {
     Rng rng(seed);
     Points cand;
-    while (cand.size() < candidateCount(n)) {
+    while (cand.size() < candidateCount(n, mode)) {
       const Vec3 p =
           rng.inBox(-Vec3(a + 2 * h, a + 2 * h, 2 * h), Vec3(a + 2 * h, a + 2 * h, 2 * h));
       const Vec3 d = p - slabCore(p, a);
@@ -494,7 +508,7 @@ Sample thinSlab(std::size_t n, std::uint64_t seed, Sampling mode) {
 
 Sample nonUniformSphere(std::size_t n, std::uint64_t seed, Sampling mode) {
   Rng rng(seed);
-  Points cand(candidateCount(n));
+  Points cand(candidateCount(n, mode));
   for (Vec3& p : cand) p = rng.onUnitSphere();
   // Spacing grows by 2 from z = -1 to z = +1, so the density falls by 4.
   const Field shape = [](const Vec3& p) { return std::exp2(0.5 * (p.z() + 1.0)); };
@@ -538,18 +552,51 @@ std::vector<std::pair<std::string, Sampler>> samplersFor(Sampling m) {
           {"planeWithHole", [m](N n, S s) { return planeWithHole(n, s, m); }},
           {"twoSpheres", [m](N n, S s) { return twoSpheres(n, s, m); }},
           {"thinSlab", [m](N n, S s) { return thinSlab(n, s, m); }},
-          {"nonUniformSphere", [m](N n, S s) { return nonUniformSphere(n, s, m); }}};
+          {"nonUniformSphere", [m](N n, S s) { return nonUniformSphere(n, s, m); }},
+          // Partial views: what a scanner sees from one side, with ragged borders.
+          {"spherePartial",
+           [m](N n, S s) {
+             return partialView(sphere(4 * n, s, 1.0, Vec3::Zero(), m), Vec3(3, 1, 2), s + 1);
+           }},
+          {"cubePartial",
+           [m](N n, S s) { return partialView(cube(2 * n, s, 1.0, m), Vec3(3, 2, 2.5), s + 1); }}};
 }
 } // namespace
 
 const std::vector<std::pair<std::string, Sampler>>& allSamplers(Sampling mode) {
   static const auto blue = samplersFor(Sampling::BlueNoise);
   static const auto random = samplersFor(Sampling::Random);
-  return mode == Sampling::Random ? random : blue;
+  static const auto scan = samplersFor(Sampling::ScanLines);
+  return mode == Sampling::Random ? random : (mode == Sampling::ScanLines ? scan : blue);
 }
 
 const char* samplingName(Sampling mode) {
-  return mode == Sampling::Random ? "random" : "blue";
+  return mode == Sampling::Random ? "random" : (mode == Sampling::ScanLines ? "scan" : "blue");
+}
+
+Sample partialView(const Sample& full, const Eigen::Vector3d& viewpoint, std::uint64_t seed) {
+  Rng rng(seed);
+  Sample s = full;
+  s.points.clear();
+  for (const Vec3& p : full.points) {
+    const Vec3 to_eye = (viewpoint - p).normalized();
+    // A grazing-angle cut-off that varies from point to point gives a ragged border.
+    if (full.outward(p).dot(to_eye) > 0.1 + 0.3 * rng.uniform()) s.points.push_back(p);
+  }
+  s.closed = false;
+  s.name = full.name + "Partial";
+  return s;
+}
+
+void addOutliers(Sample& sample, double fraction, std::uint64_t seed) {
+  if (sample.points.empty()) return;
+  Rng rng(seed);
+  Vec3 lo = sample.points[0], hi = lo;
+  for (const Vec3& p : sample.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec3 margin = 0.1 * (hi - lo);
+  const auto count = static_cast<std::size_t>(fraction * static_cast<double>(sample.points.size()));
+  for (std::size_t i = 0; i < count; ++i)
+    sample.points.push_back(rng.inBox(lo - margin, hi + margin));
 }
 
 } // namespace pcl_ipd_test

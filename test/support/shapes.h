@@ -26,6 +26,7 @@ using Triangles = std::vector<std::array<int, 3>>;
 enum class Sampling {
   BlueNoise, ///< near-uniform: no two points closer than about half the mean spacing
   Random,    ///< independent uniform points on the area (density-weighted where a shape has one)
+  ScanLines, ///< blue noise along the lines y = const, 3 times farther apart than the points
 };
 
 struct Sample {
@@ -78,8 +79,15 @@ using Sampler = std::function<Sample(std::size_t, std::uint64_t)>;
 // Every sampler above with its default shape parameters, by name, in a fixed order.
 const std::vector<std::pair<std::string, Sampler>>&
 allSamplers(Sampling mode = Sampling::BlueNoise);
-// "blue" or "random", as in test names and bench labels.
+// "blue", "random" or "scan", as in test names and bench labels.
 const char* samplingName(Sampling mode);
+
+// The part of `full` seen from `viewpoint` (outward normal towards it, beyond a grazing angle
+// that varies from point to point, so that the border is ragged); no occlusion, so meant for
+// convex shapes. Open (closed = false), name + "Partial".
+Sample partialView(const Sample& full, const Eigen::Vector3d& viewpoint, std::uint64_t seed);
+// Adds fraction * size() points uniform in the bounding box grown by 10 % on each side.
+void addOutliers(Sample& sample, double fraction, std::uint64_t seed);
 
 // Gaussian displacement along outward(p), sigma = sigma_in_spacings * meanSpacing(points).
 void addNoise(Sample& sample, double sigma_in_spacings, std::uint64_t seed);

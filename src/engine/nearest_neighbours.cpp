@@ -49,6 +49,14 @@ public:
   /// Point indices in leaf order: neighbouring entries are close in space.
   const std::vector<int>& order() const { return order_; }
 
+  /// The k nearest points to p other than the point `self`, into hits (size k), sorted.
+  int query(const Eigen::Vector3d& p, int self, int k, Hit* hits) const {
+    Query q{p, self, k, hits, 0};
+    double offset[3] = {0, 0, 0};
+    search(0, 0.0, offset, q);
+    return q.count;
+  }
+
   /// The k nearest points to sorted position s other than itself, into hits (size k), sorted.
   int query(int s, int k, Hit* hits) const {
     Query q{sorted_[s], order_[s], k, hits, 0};
@@ -176,6 +184,41 @@ void listLowestCopies(const std::vector<Eigen::Vector3d>& points, const std::vec
 }
 
 } // namespace
+
+void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<char>& usable, const std::vector<int>& queries, int k,
+                            std::vector<int>& neighbours) {
+  k = std::max(k, 0);
+  neighbours.assign(queries.size() * static_cast<std::size_t>(k), -1);
+  std::vector<int> index;
+  std::vector<Eigen::Vector3d> kept;
+  std::vector<int> compact(points.size(), -1);
+  for (std::size_t p = 0; p < points.size(); ++p)
+    if (usable[p]) {
+      compact[p] = static_cast<int>(index.size());
+      index.push_back(static_cast<int>(p));
+      kept.push_back(points[p]);
+    }
+  if (kept.empty() || k == 0) return;
+  const KdTree tree(kept);
+  const int m = static_cast<int>(queries.size());
+#ifdef _OPENMP
+#pragma omp parallel
+#endif
+  {
+    std::vector<Hit> hits(k);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int q = 0; q < m; ++q) {
+      const int p = queries[q];
+      const int found = tree.query(points[p], compact[p], k, hits.data());
+      int* dst = neighbours.data() + static_cast<std::size_t>(q) * k;
+      // The tree reports compact indices; ties by compact index are ties by point index.
+      for (int e = 0; e < found; ++e) dst[e] = index[hits[e].index];
+    }
+  }
+}
 
 bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
                        std::vector<int>& neighbours, const ProgressCallback& progress) {

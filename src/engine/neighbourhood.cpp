@@ -1,5 +1,7 @@
 #include "engine/neighbourhood.h"
 
+#include <pcl_ipd/engine/nearest_neighbours.h>
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -22,6 +24,13 @@ constexpr double kPlanarVariation = 0.05;
 // a scan line): its kNN list all lies on one side (see onRim). Such a point's reach grows by this
 // factor, so that edges can cross the gap to the far rim.
 constexpr double kRimReach = 2.0;
+
+// A kNN list whose second variance is below this share of the largest lies along a line.
+constexpr double kLinearShare = 0.05;
+// Linear lists are rebuilt from this many times k nearest points...
+constexpr int kWideSearch = 4;
+// ... taking, after the nearest half, points more than 60 degrees off the line.
+constexpr double kOffLine = 0.5;
 
 struct Entry {
   double d2;
@@ -131,6 +140,77 @@ bool onRim(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
   return false;
 }
 
+// Direction of the line p's kNN list lies along, when it does (scan lines, LiDAR rings):
+// the second variance is below kLinearShare of the largest. False otherwise.
+bool lineDirection(const PreparedCloud& c, int p, Eigen::Vector3d& dir) {
+  const int m = c.neighbourCount(p);
+  if (m < 5) return false;
+  const int* nb = c.neighbours(p);
+  Eigen::Vector3d mean = c.pos[p];
+  for (int e = 0; e < m; ++e) mean += c.pos[nb[e]];
+  mean /= m + 1;
+  Eigen::Matrix3d cov = (c.pos[p] - mean) * (c.pos[p] - mean).transpose();
+  for (int e = 0; e < m; ++e) cov += (c.pos[nb[e]] - mean) * (c.pos[nb[e]] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  if (!(eig.eigenvalues()(1) < kLinearShare * eig.eigenvalues()(2))) return false;
+  dir = eig.eigenvectors().col(2).normalized();
+  return true;
+}
+
+// A kNN list along a line (the points of one scan line or LiDAR ring are far closer to each
+// other than to the next line) holds no neighbour across, so the growth could never join
+// the lines. Such lists are rebuilt from a wider search: the nearest half as before, then the
+// nearest points off the line's direction.
+void balanceLinearLists(PreparedCloud& c) {
+  const int n = static_cast<int>(c.pos.size());
+  std::vector<int> linear;
+  std::vector<Eigen::Vector3d> dirs;
+  for (int p = 0; p < n; ++p) {
+    Eigen::Vector3d d;
+    if (c.usable[p] && lineDirection(c, p, d)) {
+      linear.push_back(p);
+      dirs.push_back(d);
+    }
+  }
+  if (linear.empty()) return;
+  const int k = c.k, wide = kWideSearch * k;
+  std::vector<int> lists;
+  nearestNeighboursAmong(c.pos, c.usable, linear, wide, lists);
+  const int count = static_cast<int>(linear.size());
+#ifdef _OPENMP
+#pragma omp parallel
+#endif
+  {
+    std::vector<Entry> kept;
+    std::vector<char> taken(wide);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int q = 0; q < count; ++q) {
+      const int p = linear[q];
+      const int* w = lists.data() + static_cast<std::size_t>(q) * wide;
+      kept.clear();
+      std::fill(taken.begin(), taken.end(), 0);
+      const auto take = [&](int e) {
+        taken[e] = 1;
+        kept.push_back({(c.pos[w[e]] - c.pos[p]).squaredNorm(), w[e]});
+      };
+      for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k / 2; ++e) take(e);
+      for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k; ++e) {
+        const Eigen::Vector3d d = c.pos[w[e]] - c.pos[p];
+        if (!taken[e] && std::abs(d.dot(dirs[q])) < kOffLine * d.norm()) take(e);
+      }
+      for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k; ++e)
+        if (!taken[e]) take(e);
+      std::sort(kept.begin(), kept.end());
+      int* dst = c.knn.data() + static_cast<std::size_t>(p) * k;
+      for (std::size_t e = 0; e < kept.size(); ++e) dst[e] = kept[e].index;
+      c.knn_count[p] = static_cast<int>(kept.size());
+    }
+  }
+}
+
 } // namespace
 
 bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message) {
@@ -213,6 +293,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       out.knn_count[p] = m;
     }
   }
+  balanceLinearLists(out);
   out.reach2.assign(n, 0.0);
   for (int p = 0; p < n; ++p)
     if (out.knn_count[p] > 0)

@@ -24,4 +24,13 @@ namespace pcl_ipd {
 bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
                        std::vector<int>& neighbours, const ProgressCallback& progress = {});
 
+/// \brief The k nearest points among those with usable[p] != 0 (other than the query itself) of
+/// each point in `queries`, exactly, nearest first.
+///
+/// Writes queries.size() * k entries to `neighbours`, those of queries[q] at [q*k, (q+1)*k),
+/// padded with -1. Equal distances are ordered by index. Does not depend on the thread count.
+void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<char>& usable, const std::vector<int>& queries, int k,
+                            std::vector<int>& neighbours);
+
 } // namespace pcl_ipd

@@ -126,6 +126,10 @@ std::vector<std::string> shippedFiles() {
   for (const char* name : {"3holes", "fertility", "bunny", "fandisk", "camelhead"})
     files.push_back(root + "/test/data/" + name + ".off");
   files.push_back(root + "/data/lidar_sweep.pcd");
+  // Real scans without ground truth: a partial scan, a raw range scan, a second LiDAR sweep.
+  files.push_back(root + "/test/data/milk.pcd");
+  files.push_back(root + "/data/bun045.ply");
+  files.push_back(root + "/data/lidar_sweep2.pcd");
   return files;
 }
 

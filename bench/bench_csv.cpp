@@ -62,7 +62,7 @@ const std::vector<Column>& columns() {
                  [](const Row& r, const Summary&) { return format("%.6g", r.input.spacing); }});
     c.push_back({"truth", "what the dist_* columns measure to (empty: no ground truth)",
                  [](const Row& r, const Summary&) { return csvText(r.input.truth); }});
-    c.push_back({"method", "`ipd`, `gp3` or `cgal`",
+    c.push_back({"method", "`ipd`, `gp3`, `cgal`, `cgal-ss` or `ipd-kdtree`",
                  [](const Row& r, const Summary&) { return std::string(methodKey(r.method)); }});
     c.push_back({"status",
                  "`ok`, `failed: why`, `crashed (SIGNAL)`, `timeout (> N s)` or `skipped: why`",

@@ -91,15 +91,20 @@ private:
 class CgalRunner : public Runner {
 public:
   // CGAL takes the double positions as they are: they already hold float values (bench_inputs).
-  explicit CgalRunner(const std::vector<Eigen::Vector3d>& points) : points_(points) {}
-  void run() override { run_ = runCgalAdvancingFront(points_); }
+  CgalRunner(const std::vector<Eigen::Vector3d>& points, bool scale_space)
+      : points_(points), scale_space_(scale_space) {}
+  void run() override {
+    run_ = scale_space_ ? runCgalScaleSpace(points_) : runCgalAdvancingFront(points_);
+  }
   std::vector<StageTime> stages() const override {
+    if (scale_space_) return {{"smoothing", run_.delaunay_seconds}, {"mesh", run_.mesh_seconds}};
     return {{"delaunay", run_.delaunay_seconds}, {"mesh", run_.mesh_seconds}};
   }
   std::vector<std::array<int, 3>> triangles() const override { return run_.triangles; }
 
 private:
   const std::vector<Eigen::Vector3d>& points_;
+  bool scale_space_;
   CgalRun run_;
 };
 #endif
@@ -116,6 +121,8 @@ const char* methodKey(Method m) {
     return "cgal";
   case Method::IpdKdTree:
     return "ipd-kdtree";
+  case Method::CgalScaleSpace:
+    return "cgal-ss";
   }
   return "?";
 }
@@ -130,6 +137,8 @@ const char* methodName(Method m) {
     return "CGAL advancing front";
   case Method::IpdKdTree:
     return "ImprovedIPD + PCL KdTree";
+  case Method::CgalScaleSpace:
+    return "CGAL scale space";
   }
   return "?";
 }
@@ -159,6 +168,11 @@ std::string methodDescription(Method m) {
     return "`CGAL::Advancing_front_surface_reconstruction` with its default parameters "
            "(radius_ratio_bound 5, beta 0.52) on a `Delaunay_triangulation_3` over the "
            "exact-predicates kernel (bench/cgal_baseline.cpp); GPL, benchmark-only";
+  case Method::CgalScaleSpace:
+    return "`CGAL::Scale_space_surface_reconstruction_3`: 4 iterations of the "
+           "`Weighted_PCA_smoother` (defaults), the `Advancing_front_mesher` (defaults) on the "
+           "smoothed points, facets written on the raw points, as CGAL's manual shows it "
+           "(bench/cgal_baseline.cpp); GPL, benchmark-only";
   }
   return "?";
 }
@@ -168,12 +182,12 @@ bool methodAvailable(Method m) {
   (void)m;
   return true;
 #else
-  return m != Method::Cgal;
+  return m != Method::Cgal && m != Method::CgalScaleSpace;
 #endif
 }
 
 std::vector<Method> allMethods() {
-  return {Method::Ipd, Method::Gp3, Method::Cgal, Method::IpdKdTree};
+  return {Method::Ipd, Method::Gp3, Method::Cgal, Method::CgalScaleSpace, Method::IpdKdTree};
 }
 
 bool methodByDefault(Method m) {
@@ -182,7 +196,8 @@ bool methodByDefault(Method m) {
 
 const std::vector<const char*>& stageNames() {
   static const std::vector<const char*> names = {"neighbours", "preparation", "growth",   "holes",
-                                                 "output",     "normals",     "delaunay", "mesh"};
+                                                 "output",     "normals",     "delaunay", "smoothing",
+                                                 "mesh"};
   return names;
 }
 
@@ -195,8 +210,9 @@ std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>&
   case Method::Gp3:
     return std::make_unique<Gp3Runner>(points);
   case Method::Cgal:
+  case Method::CgalScaleSpace:
 #ifdef PCL_IPD_BENCH_HAVE_CGAL
-    return std::make_unique<CgalRunner>(points);
+    return std::make_unique<CgalRunner>(points, m == Method::CgalScaleSpace);
 #else
     break;
 #endif

@@ -13,9 +13,11 @@ namespace pcl_ipd_bench {
 
 /// IpdKdTree: ImprovedIPD on PCL's FLANN k-d tree (setSearchMethod) instead of its own kNN;
 /// only on request, to show what the engine's own search saves.
-enum class Method { Ipd, Gp3, Cgal, IpdKdTree };
+/// CgalScaleSpace: CGAL's scale-space reconstruction, whose facets are laid on the raw points.
+enum class Method { Ipd, Gp3, Cgal, IpdKdTree, CgalScaleSpace };
 
-const char* methodKey(Method m);  ///< "ipd", "gp3", "cgal", "ipd-kdtree": --methods and the CSV
+/// "ipd", "gp3", "cgal", "ipd-kdtree", "cgal-ss": --methods and the CSV
+const char* methodKey(Method m);
 const char* methodName(Method m); ///< as the report shows it
 /// How the method is run (parameters, search structure), one sentence for the report.
 std::string methodDescription(Method m);

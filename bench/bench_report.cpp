@@ -116,6 +116,9 @@ const char* stageDescription(Method m) {
     return "normals (k-d tree, normal estimation, merging the fields), mesh";
   case Method::Cgal:
     return "Delaunay, mesh (the advancing front and collecting the faces)";
+  case Method::CgalScaleSpace:
+    return "smoothing (the scale-space iterations), mesh (Delaunay and advancing front on the "
+           "smoothed points)";
   }
   return "";
 }

@@ -1,6 +1,9 @@
 #include "cgal_baseline.h"
 
 #include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/Scale_space_reconstruction_3/Advancing_front_mesher.h>
+#include <CGAL/Scale_space_reconstruction_3/Weighted_PCA_smoother.h>
+#include <CGAL/Scale_space_surface_reconstruction_3.h>
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_data_structure_3.h>
@@ -59,6 +62,31 @@ CgalRun runCgalAdvancingFront(const std::vector<Eigen::Vector3d>& points) {
                              static_cast<int>(face->vertex(1)->vertex_3()->info()),
                              static_cast<int>(face->vertex(2)->vertex_3()->info())});
   }
+  run.mesh_seconds = since(t0);
+  return run;
+}
+
+CgalRun runCgalScaleSpace(const std::vector<Eigen::Vector3d>& points) {
+  using ScaleSpace = CGAL::Scale_space_surface_reconstruction_3<Kernel>;
+  using Smoother = CGAL::Scale_space_reconstruction_3::Weighted_PCA_smoother<Kernel>;
+  using Mesher = CGAL::Scale_space_reconstruction_3::Advancing_front_mesher<Kernel>;
+  CgalRun run;
+  std::vector<Kernel::Point_3> finite;
+  std::vector<int> index; // finite point -> input index
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (points[i].allFinite()) {
+      finite.emplace_back(points[i].x(), points[i].y(), points[i].z());
+      index.push_back(static_cast<int>(i));
+    }
+  if (finite.size() < 4) return run;
+  auto t0 = std::chrono::steady_clock::now();
+  ScaleSpace reconstruction(finite.begin(), finite.end());
+  reconstruction.increase_scale(4, Smoother());
+  run.delaunay_seconds = since(t0);
+  t0 = std::chrono::steady_clock::now();
+  reconstruction.reconstruct_surface(Mesher());
+  for (auto f = reconstruction.facets_begin(); f != reconstruction.facets_end(); ++f)
+    run.triangles.push_back({index[(*f)[0]], index[(*f)[1]], index[(*f)[2]]});
   run.mesh_seconds = since(t0);
   return run;
 }

@@ -26,4 +26,11 @@ struct CgalRun {
 /// Non-finite points are left out; duplicates share one vertex.
 CgalRun runCgalAdvancingFront(const std::vector<Eigen::Vector3d>& points);
 
+/// CGAL's scale-space reconstruction (Digne et al. 2011) as its manual shows it: the points are
+/// smoothed by 4 iterations of the Weighted_PCA_smoother (default 12 neighbours, 300 samples),
+/// the smoothed copy is meshed by the Advancing_front_mesher (default bounds), and the facets are
+/// written as indices of the raw points. delaunay_seconds holds the smoothing, mesh_seconds the
+/// meshing. Fewer than 4 finite points give no triangles.
+CgalRun runCgalScaleSpace(const std::vector<Eigen::Vector3d>& points);
+
 } // namespace pcl_ipd_bench

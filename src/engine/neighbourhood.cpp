@@ -91,9 +91,16 @@ double medianNearestDistance(const EngineInput& in, const std::vector<char>& usa
   return *mid;
 }
 
-Eigen::Vector3d planeNormal(const PreparedCloud& c, int p) {
+// The plane and line fits of p's kNN list, from one eigen decomposition of its covariance.
+struct Fit {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero(); ///< zero unless planar (kPlanarVariation)
+  Eigen::Vector3d line = Eigen::Vector3d::Zero();   ///< zero unless linear (kLinearShare)
+};
+
+Fit fitNeighbourhood(const PreparedCloud& c, int p) {
+  Fit fit;
   const int m = c.neighbourCount(p);
-  if (m < 5) return Eigen::Vector3d::Zero();
+  if (m < 5) return fit;
   const int* nb = c.neighbours(p);
   Eigen::Vector3d mean = c.pos[p];
   for (int e = 0; e < m; ++e) mean += c.pos[nb[e]];
@@ -104,8 +111,10 @@ Eigen::Vector3d planeNormal(const PreparedCloud& c, int p) {
   eig.computeDirect(cov);
   const Eigen::Vector3d lambda = eig.eigenvalues();
   const double sum = lambda.sum();
-  if (!(sum > 0) || lambda(0) / sum > kPlanarVariation) return Eigen::Vector3d::Zero();
-  return eig.eigenvectors().col(0).normalized();
+  if (!(sum > 0)) return fit;
+  if (lambda(0) / sum <= kPlanarVariation) fit.normal = eig.eigenvectors().col(0).normalized();
+  if (lambda(1) < kLinearShare * lambda(2)) fit.line = eig.eigenvectors().col(2).normalized();
+  return fit;
 }
 
 // Monotone in the angle of (x, y) over [0, 4), without a trigonometric call.
@@ -140,40 +149,18 @@ bool onRim(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
   return false;
 }
 
-// Direction of the line p's kNN list lies along, when it does (scan lines, LiDAR rings):
-// the second variance is below kLinearShare of the largest. False otherwise.
-bool lineDirection(const PreparedCloud& c, int p, Eigen::Vector3d& dir) {
-  const int m = c.neighbourCount(p);
-  if (m < 5) return false;
-  const int* nb = c.neighbours(p);
-  Eigen::Vector3d mean = c.pos[p];
-  for (int e = 0; e < m; ++e) mean += c.pos[nb[e]];
-  mean /= m + 1;
-  Eigen::Matrix3d cov = (c.pos[p] - mean) * (c.pos[p] - mean).transpose();
-  for (int e = 0; e < m; ++e) cov += (c.pos[nb[e]] - mean) * (c.pos[nb[e]] - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(cov);
-  if (!(eig.eigenvalues()(1) < kLinearShare * eig.eigenvalues()(2))) return false;
-  dir = eig.eigenvectors().col(2).normalized();
-  return true;
-}
-
 // A kNN list along a line (the points of one scan line or LiDAR ring are far closer to each
 // other than to the next line) holds no neighbour across, so the growth could never join
 // the lines. Such lists are rebuilt from a wider search: the nearest half as before, then the
 // nearest points off the line's direction.
-void balanceLinearLists(PreparedCloud& c) {
+// `lines` holds each point's line direction, zero where its list is not linear. Returns the
+// points whose lists were rebuilt.
+std::vector<int> balanceLinearLists(PreparedCloud& c, const std::vector<Eigen::Vector3d>& lines) {
   const int n = static_cast<int>(c.pos.size());
   std::vector<int> linear;
-  std::vector<Eigen::Vector3d> dirs;
-  for (int p = 0; p < n; ++p) {
-    Eigen::Vector3d d;
-    if (c.usable[p] && lineDirection(c, p, d)) {
-      linear.push_back(p);
-      dirs.push_back(d);
-    }
-  }
-  if (linear.empty()) return;
+  for (int p = 0; p < n; ++p)
+    if (c.usable[p] && lines[p].squaredNorm() > 0) linear.push_back(p);
+  if (linear.empty()) return linear;
   const int k = c.k, wide = kWideSearch * k;
   std::vector<int> lists;
   nearestNeighboursAmong(c.pos, c.usable, linear, wide, lists);
@@ -199,7 +186,7 @@ void balanceLinearLists(PreparedCloud& c) {
       for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k / 2; ++e) take(e);
       for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k; ++e) {
         const Eigen::Vector3d d = c.pos[w[e]] - c.pos[p];
-        if (!taken[e] && std::abs(d.dot(dirs[q])) < kOffLine * d.norm()) take(e);
+        if (!taken[e] && std::abs(d.dot(lines[p])) < kOffLine * d.norm()) take(e);
       }
       for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k; ++e)
         if (!taken[e]) take(e);
@@ -209,6 +196,7 @@ void balanceLinearLists(PreparedCloud& c) {
       c.knn_count[p] = static_cast<int>(kept.size());
     }
   }
+  return linear;
 }
 
 } // namespace
@@ -293,7 +281,26 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       out.knn_count[p] = m;
     }
   }
-  balanceLinearLists(out);
+  // One fit per point gives its plane, and tells the lists that lie along a line; those are
+  // rebuilt, and fitted again.
+  out.surface_normals.assign(n, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> lines(n, Eigen::Vector3d::Zero());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+  for (int p = 0; p < n; ++p)
+    if (out.usable[p]) {
+      const Fit fit = fitNeighbourhood(out, p);
+      out.surface_normals[p] = fit.normal;
+      lines[p] = fit.line;
+    }
+  const std::vector<int> rebuilt = balanceLinearLists(out, lines);
+  const int rebuilt_count = static_cast<int>(rebuilt.size());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+  for (int q = 0; q < rebuilt_count; ++q)
+    out.surface_normals[rebuilt[q]] = fitNeighbourhood(out, rebuilt[q]).normal;
   out.reach2.assign(n, 0.0);
   for (int p = 0; p < n; ++p)
     if (out.knn_count[p] > 0)
@@ -306,12 +313,6 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     std::nth_element(reach.begin(), mid, reach.end());
     out.median_reach = std::sqrt(*mid);
   }
-  out.surface_normals.assign(n, Eigen::Vector3d::Zero());
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static)
-#endif
-  for (int p = 0; p < n; ++p)
-    if (out.usable[p]) out.surface_normals[p] = planeNormal(out, p);
 
   // Rims of gaps reach twice as far (see kRimReach). Decided on the kNN reach of every point
   // before any grows, so the result does not depend on the order or the thread count.

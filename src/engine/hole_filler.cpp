@@ -2,6 +2,8 @@
 
 #include "engine/energy.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <limits>
 
@@ -152,6 +154,94 @@ bool closeByPeeling(Grower& g, const std::vector<Eigen::Vector3d>& pos,
   return false;
 }
 
+// Puts the free point p back into the mesh by splitting triangle t into three around it, if
+// all three pass the rule every triangle obeys; t stays otherwise.
+bool splitAt(Grower& g, int t, int p) {
+  MeshState& mesh = g.mesh();
+  if (!mesh.alive(t) || !mesh.removable(t)) return false;
+  const Triangle tri = mesh.triangles()[t];
+  g.remove(t);
+  const Triangle parts[3] = {{tri[0], tri[1], p}, {tri[1], tri[2], p}, {tri[2], tri[0], p}};
+  int added = 0;
+  while (added < 3 && g.admissible(parts[added][0], parts[added][1], parts[added][2]))
+    g.commit(parts[added++], -1, -1);
+  if (added == 3) return true;
+  // Undone newest first, which always succeeds: each step reverses one that was just made.
+  for (int k = added; k > 0; --k) g.remove(static_cast<int>(mesh.triangles().size()) - k);
+  g.commit(tri, -1, -1);
+  return false;
+}
+
+// A point left out when a pleat was remeshed goes back into the new triangle (id >= first)
+// it lies over, nearest to it along the normal, where it can.
+void reinsert(Grower& g, const std::vector<Eigen::Vector3d>& pos, int p, std::size_t first) {
+  const MeshState& mesh = g.mesh();
+  int best = -1;
+  double best_d = 0;
+  for (std::size_t t = first; t < mesh.triangles().size(); ++t) {
+    if (!mesh.alive(static_cast<int>(t))) continue;
+    const Triangle& tri = mesh.triangles()[t];
+    const Eigen::Vector3d n = mesh.normal(static_cast<int>(t));
+    bool inside = true;
+    for (int s = 0; s < 3 && inside; ++s) {
+      const Eigen::Vector3d& a = pos[tri[s]];
+      const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
+      inside = (b - a).cross(pos[p] - a).dot(n) > 0;
+    }
+    const double d = std::abs((pos[p] - pos[tri[0]]).dot(n));
+    if (inside && (best < 0 || d < best_d)) best = static_cast<int>(t), best_d = d;
+  }
+  if (best >= 0) splitAt(g, best, p);
+}
+
+// A small loop whose own triangle would stand across the surface sits in a pleat of the mesh
+// (noisy or doubly scanned patches). The triangles at its vertices are taken out, and the
+// wider loop around them is closed afresh, and the points left inside it are put back where
+// they can be. The triangles go back when the wider loop cannot be closed.
+bool closeByReplacingRing(Grower& g, const std::vector<Eigen::Vector3d>& pos,
+                          const std::vector<int>& loop, int max_edges) {
+  MeshState& mesh = g.mesh();
+  std::vector<int> ring;
+  for (int v : loop)
+    mesh.forEachEdge(v, [&](int e, int) {
+      for (int side = 0; side < 2; ++side) {
+        const int t = mesh.edgeTriangle(e, side);
+        if (t >= 0 && std::find(ring.begin(), ring.end(), t) == ring.end()) ring.push_back(t);
+      }
+    });
+  std::sort(ring.begin(), ring.end());
+  std::vector<Triangle> removed;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int t : ring)
+      if (mesh.alive(t) && mesh.removable(t)) {
+        removed.push_back(mesh.triangles()[t]);
+        g.remove(t);
+        changed = true;
+      }
+  }
+  std::vector<int> wider;
+  for (const Triangle& t : removed)
+    for (int v : t)
+      if (wider.empty() && mesh.kind(v) == VertexKind::Front)
+        for (int x = v; static_cast<int>(wider.size()) <= 3 * max_edges;) {
+          wider.push_back(x);
+          x = mesh.frontOut(x);
+          if (x == v || x < 0) break;
+        }
+  const std::size_t before = mesh.triangles().size();
+  if (!wider.empty() && static_cast<int>(wider.size()) <= 3 * max_edges &&
+      closeLoop(g, pos, wider)) {
+    for (const Triangle& t : removed)
+      for (int v : t)
+        if (mesh.kind(v) == VertexKind::Free) reinsert(g, pos, v, before);
+    return true;
+  }
+  if (mesh.triangles().size() != before) return false; // part of it went in: a valid mesh
+  for (auto t = removed.rbegin(); t != removed.rend(); ++t) g.commit(*t, -1, -1);
+  return false;
+}
+
 } // namespace
 
 std::size_t fillSmallHoles(Grower& grower, int max_edges) {
@@ -162,7 +252,8 @@ std::size_t fillSmallHoles(Grower& grower, int max_edges) {
   };
   for (const auto& loop : frontLoops(grower.mesh()))
     if (small(loop) && (closeLoop(grower, grower.positions(), loop) ||
-                        closeByPeeling(grower, grower.positions(), loop)))
+                        closeByPeeling(grower, grower.positions(), loop) ||
+                        closeByReplacingRing(grower, grower.positions(), loop, max_edges)))
       ++closed;
   // A small loop that ear clipping cannot close usually sits in a fold the growth made (a
   // doubly scanned patch, a sparse crease): peel the triangles around it and grow it again.

@@ -62,15 +62,14 @@ TEST_P(ClosedMeshes, VerticesGiveTheSurfaceBack) {
   const MeshReport m = run(GetParam().file, pts);
   EXPECT_TRUE(m.isCleanManifold()) << m.summary();
   // Decimated meshes are far from uniform samples (long thin triangles in flat parts): the
-  // stated tolerances are one hole per hundred vertices, and one small patch split off
-  // (camelhead: 2 components, 98.9 % of the vertices used, since the fold test was widened to
-  // every triangle).
-  EXPECT_LE(m.components, 2u) << m.summary();
+  // stated tolerances are one hole per hundred vertices and 98.5 % of the vertices used
+  // (camelhead: 98.6 %).
+  EXPECT_EQ(m.components, 1u) << m.summary();
   // No spurious handle, no lost tunnel: the genus of the truth exactly. Stated exception:
   // camelhead (a decimated scan with 5 self-intersecting face pairs, very uneven vertices)
-  // keeps spurious handles, measured genus 8 (it was 11; CGAL: 6).
+  // keeps spurious handles, measured genus 6 (it was 11; CGAL: 6).
   if (GetParam().file == "camelhead.off") {
-    EXPECT_LE(genusOf(m), 10) << m.summary();
+    EXPECT_LE(genusOf(m), 8) << m.summary();
   } else {
     EXPECT_EQ(genusOf(m), GetParam().genus) << m.summary();
   }
@@ -133,9 +132,9 @@ TEST(Datasets, PclTestCloudsWithAndWithoutNormals) {
     EXPECT_GT(mm.vertices_used, cloud.size() * 9 / 10) << f;
     if (std::string(f) == "milk.pcd") {
       // A partial scan whose notched border the front used to zip shut: genus 112 before the
-      // tunnel rules, measured 1-2 now (CGAL: 2); 40 loops (CGAL: 20).
+      // tunnel rules, measured 1 now (CGAL: 2); 16 loops (CGAL: 20).
       EXPECT_LE(genusOf(mm), 3) << mm.summary();
-      EXPECT_LE(mm.boundary_loops, 50u) << mm.summary();
+      EXPECT_LE(mm.boundary_loops, 20u) << mm.summary();
     }
   }
 }
@@ -143,7 +142,7 @@ TEST(Datasets, PclTestCloudsWithAndWithoutNormals) {
 // Real scans have no ground truth here, so these are regression bounds, each stated with what
 // we measured and what CGAL's advancing front makes of the same file (docs/benchmarks.md).
 TEST(Datasets, LidarSweeps) {
-  // Measured: 112 / 109 components, 538 / 507 loops, genus 10 / 24 (CGAL: 51 / 50, 409 / 439,
+  // Measured: 113 / 111 components, 285 / 273 loops, genus 8 / 21 (CGAL: 51 / 50, 409 / 439,
   // 96 / 85). Before the ring-balanced neighbour lists: 1,231 components.
   for (const char* f : {"lidar_sweep.pcd", "lidar_sweep2.pcd"}) {
     pcl::PointCloud<pcl::PointXYZI> cloud;
@@ -152,20 +151,20 @@ TEST(Datasets, LidarSweeps) {
     EXPECT_TRUE(m.isCleanManifold()) << f << ": " << m.summary();
     EXPECT_GT(m.triangles, cloud.size() * 3 / 2) << f;
     EXPECT_LE(m.components, 150u) << f << ": " << m.summary();
-    EXPECT_LE(m.boundary_loops, 650u) << f << ": " << m.summary();
+    EXPECT_LE(m.boundary_loops, 350u) << f << ": " << m.summary();
     EXPECT_LE(genusOf(m), 30) << f << ": " << m.summary();
   }
 }
 
 TEST(Datasets, RawRangeScan) {
-  // Measured: 4 components, 20 loops, genus 0 (CGAL: 1, 11, 1).
+  // Measured: 4 components, 13 loops, genus 0 (CGAL: 1, 11, 1).
   Points pts;
   Triangles none;
   ASSERT_TRUE(readPLY(kDemo + "/bun045.ply", pts, none));
   const MeshReport m = run("bun045.ply", pts);
   EXPECT_TRUE(m.isCleanManifold()) << m.summary();
   EXPECT_LE(m.components, 6u) << m.summary();
-  EXPECT_LE(m.boundary_loops, 30u) << m.summary();
+  EXPECT_LE(m.boundary_loops, 18u) << m.summary();
   EXPECT_EQ(genusOf(m), 0) << m.summary();
   EXPECT_GT(m.vertices_used, pts.size() * 99 / 100) << m.summary();
 }

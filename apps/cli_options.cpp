@@ -96,6 +96,9 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
   } else if (arg == "-max_hole") {
     p.max_hole_edges = parseInt(given, value());
     if (p.max_hole_edges < 0) throw UsageError{given + " must not be negative"};
+  } else if (arg == "-min_tunnel") {
+    p.min_tunnel_edges = parseInt(given, value());
+    if (p.min_tunnel_edges < 3) throw UsageError{given + " must be at least 3"};
   } else if (arg == "-up") {
     p.up = parseVector(given, value());
   } else if (arg == "-no_normals") {
@@ -126,13 +129,15 @@ std::string reconstructionOptionsHelp() {
       "  -retry <int>          retry passes over boundary edges, >= 0 (default: %d)\n"
       "  -max_hole <edges>     close boundary loops of at most this many edges, 0: none"
       " (default: %d)\n"
+      "  -min_tunnel <edges>   handles only between loops of at least this many edges that run\n"
+      "                        round a tunnel, >= 3 (default: %d)\n"
       "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
       "  -no_normals           ignore input normals when orienting seed triangles"
       " (default: use them)\n",
       d.k_nearest, d.theta / kDegree, d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half",
       d.min_triangle_angle / kDegree, d.max_normal_deviation / kDegree,
       d.preferred_max_fold / kDegree, d.max_surface_deviation / kDegree, d.retry_passes,
-      d.max_hole_edges, d.up.x(), d.up.y(), d.up.z());
+      d.max_hole_edges, d.min_tunnel_edges, d.up.x(), d.up.y(), d.up.z());
   return text;
 }
 

@@ -329,6 +329,7 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) 
   params += ",\"max_surface_dev_deg\":" + jsonNumber(p.max_surface_deviation / kDegree);
   params += ",\"retry\":" + std::to_string(p.retry_passes);
   params += ",\"max_hole\":" + std::to_string(p.max_hole_edges);
+  params += ",\"min_tunnel\":" + std::to_string(p.min_tunnel_edges);
   params += ",\"up\":[" + jsonNumber(p.up.x()) + "," + jsonNumber(p.up.y()) + "," +
             jsonNumber(p.up.z()) + "]";
   params += std::string(",\"use_input_normals\":") + (p.use_input_normals ? "true" : "false");

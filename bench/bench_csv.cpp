@@ -142,15 +142,14 @@ const std::vector<Column>& columns() {
     c.push_back(qualityColumn(
         "euler", "Euler characteristic V - E + F of the whole mesh",
         [](const Quality& q, const Row&) { return std::to_string(q.euler_characteristic); }));
-    c.push_back(qualityColumn("genus",
-                              "handles summed over components, (2 components - euler - loops) / 2",
-                              [](const Quality& q, const Row&) {
-                                const double g = (2.0 * static_cast<double>(q.components) -
-                                                  static_cast<double>(q.euler_characteristic) -
-                                                  static_cast<double>(q.boundary_loops)) /
-                                                 2.0;
-                                return format("%g", g);
-                              }));
+    c.push_back(
+        qualityColumn("genus", "handles summed over components, (2 components - euler - loops) / 2",
+                      [](const Quality& q, const Row&) { return format("%g", q.genus()); }));
+    c.push_back({"truth_genus", "handles of the truth (sampled shape, or a file's own mesh)",
+                 [](const Row& r, const Summary&) {
+                   return r.input.truth_genus < 0 ? std::string()
+                                                  : std::to_string(r.input.truth_genus);
+                 }});
     c.push_back(qualityColumn(
         "min_angle_deg", "smallest triangle angle, degrees",
         [](const Quality& q, const Row&) { return format("%.3f", q.min_angle_deg); }));

@@ -3,6 +3,7 @@
 #include "load_pcd.h"
 #include "mesh_distance.h"
 
+#include "support/mesh_checker.h"
 #include "support/mesh_io.h"
 
 #include <algorithm>
@@ -87,6 +88,8 @@ Input makeShapeInput(const pcl_ipd_test::Sample& clean, std::size_t requested, d
   in.truth = blended ? "implicit surface, |f|/|grad f| (first order)" : "analytic surface";
   in.distance = s.distance;
   in.outward = s.outward;
+  in.truth_genus = s.genus;
+  in.truth_components = s.components;
   return in;
 }
 
@@ -110,6 +113,12 @@ std::string loadFileInput(const std::string& path, Input& input) {
   if (input.points.size() < 4) return "'" + path + "' has fewer than 4 finite points";
   input.spacing = pcl_ipd_test::meanSpacing(input.points);
   if (!faces.empty()) {
+    const pcl_ipd_test::MeshReport t = pcl_ipd_test::checkMesh(raw, faces, false);
+    input.truth_components = static_cast<int>(t.components);
+    input.truth_genus =
+        static_cast<int>((2 * static_cast<long>(t.components) - t.euler_characteristic -
+                          static_cast<long>(t.boundary_loops)) /
+                         2);
     // Shared by every child process after fork(); the grid is built once, in the parent.
     auto truth = std::make_shared<MeshDistance>(std::move(raw), std::move(faces));
     if (truth->triangleCount() > 0) {

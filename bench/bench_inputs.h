@@ -28,6 +28,10 @@ struct Input {
   std::string truth;       ///< what distance measures to, empty when there is no ground truth
   std::function<double(const Eigen::Vector3d&)> distance;         ///< to the truth, may be empty
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> outward; ///< may be empty
+  /// Topology of the truth, where known: handles summed over components, and components.
+  /// For a file's mesh they are counted on it; -1 where there is no truth.
+  int truth_genus = -1;
+  int truth_components = -1;
 };
 
 /// Seeds of the samples and of their noise: fixed, so every run meshes the same points.

@@ -195,9 +195,9 @@ bool methodByDefault(Method m) {
 }
 
 const std::vector<const char*>& stageNames() {
-  static const std::vector<const char*> names = {"neighbours", "preparation", "growth",   "holes",
-                                                 "output",     "normals",     "delaunay", "smoothing",
-                                                 "mesh"};
+  static const std::vector<const char*> names = {"neighbours", "preparation", "growth",
+                                                 "holes",      "output",      "normals",
+                                                 "delaunay",   "smoothing",   "mesh"};
   return names;
 }
 

@@ -28,6 +28,12 @@ struct Quality {
   std::uint64_t duplicate_triangles = 0;
   std::uint64_t out_of_range_indices = 0;
   std::int64_t euler_characteristic = 0;
+  /// Handles summed over components, (2 components - euler - loops) / 2.
+  double genus() const {
+    return (2.0 * static_cast<double>(components) - static_cast<double>(euler_characteristic) -
+            static_cast<double>(boundary_loops)) /
+           2.0;
+  }
   double min_angle_deg = 0;
   double share_below_10deg = 0;
   bool clean_manifold = false; ///< MeshReport::isCleanManifold(): no defect of any kind above

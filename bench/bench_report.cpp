@@ -158,7 +158,9 @@ void writeMeasurement(std::ostringstream& md, const Options& o) {
         "the file's own mesh for the .off meshes and the bunny (point-to-triangle distance). It "
         "measures where the surface goes, not whether it covers the truth: a mesh with holes "
         "can score well.\n"
-     << "- Inputs: shapes from `test/support/shapes.h` (blue-noise samples, seed " << kSampleSeed
+     << "- Inputs: shapes from `test/support/shapes.h` (blue-noise samples, and where marked "
+        "`random` independent uniform ones or `scan` scan lines, seed "
+     << kSampleSeed
      << "); noise moves each point along the surface normal by a Gaussian of the given sigma in "
         "mean spacings (seed "
      << kNoiseSeed
@@ -207,6 +209,47 @@ void writeOverview(std::ostringstream& md, const ReportContext& ctx, const std::
     }
     md << "| " << cell(rows[begin].input.name) << " |";
     for (const Method m : o.methods) md << " " << glance[m] << " |";
+    md << "\n";
+    begin = end;
+  }
+  md << "\n";
+}
+
+// Holes, components and handles beside the truth's, per input and method: where a mesh has
+// the wrong topology (spurious handles, bridged parts, fragments) whatever its other figures.
+void writeTopology(std::ostringstream& md, const ReportContext& ctx, const std::vector<Row>& rows) {
+  const Options& o = *ctx.options;
+  md << "## Topology\n\nPer method: holes (boundary loops) / components / genus (handles summed "
+        "over components, (2 C - χ - loops) / 2), then the points used (%). Truth: the genus and "
+        "components of the sampled shape or of the file's own mesh (a file with no mesh has "
+        "none). A genus above the truth's means spurious handles, one below it a tunnel closed; "
+        "more components than the truth's mean fragments, fewer mean parts bridged.\n\n"
+        "| input | truth g / C |";
+  for (const Method m : o.methods) md << " " << methodName(m) << " |";
+  md << "\n|---|---|";
+  for (std::size_t i = 0; i < o.methods.size(); ++i) md << "---|";
+  md << "\n";
+  for (std::size_t begin = 0; begin < rows.size();) {
+    std::size_t end = begin;
+    while (end < rows.size() && rows[end].input.name == rows[begin].input.name) ++end;
+    const InputInfo& in = rows[begin].input;
+    md << "| " << cell(in.name) << " | "
+       << (in.truth_genus < 0
+               ? std::string("–")
+               : std::to_string(in.truth_genus) + " / " + std::to_string(in.truth_components))
+       << " |";
+    std::map<Method, std::string> text;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Summary s = summarize(rows[k]);
+      if (const Quality* q = s.quality)
+        text[rows[k].method] =
+            grouped(q->boundary_loops) + " / " + grouped(q->components) + " / " +
+            format("%g", q->genus()) + ", " +
+            percent(in.points ? static_cast<double>(q->vertices_used) / in.points : 0);
+      else
+        text[rows[k].method] = cell(s.status);
+    }
+    for (const Method m : o.methods) md << " " << text[m] << " |";
     md << "\n";
     begin = end;
   }
@@ -268,6 +311,7 @@ std::string renderMarkdown(const ReportContext& ctx, const std::vector<Row>& row
   writeMethods(md, *ctx.options);
   writeMeasurement(md, *ctx.options);
   writeOverview(md, ctx, rows);
+  writeTopology(md, ctx, rows);
   writeDetails(md, rows);
 
   std::vector<std::string> warnings;

@@ -42,6 +42,8 @@ InputInfo InputInfo::of(const Input& in) {
   i.spacing = in.spacing;
   i.dropped = in.dropped;
   i.has_outward = static_cast<bool>(in.outward);
+  i.truth_genus = in.truth_genus;
+  i.truth_components = in.truth_components;
   return i;
 }
 

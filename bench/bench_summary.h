@@ -24,6 +24,7 @@ struct InputInfo {
   double spacing = 0;
   std::size_t dropped = 0;
   bool has_outward = false;
+  int truth_genus = -1, truth_components = -1; ///< -1: unknown
   static InputInfo of(const Input& input);
 };
 

@@ -164,6 +164,7 @@ TEST(BadInput, InvalidParametersAreRejected) {
   bad([](pcl_ipd::Parameters& p) { p.theta = std::numeric_limits<double>::quiet_NaN(); });
   bad([](pcl_ipd::Parameters& p) { p.k_nearest = 2; });
   bad([](pcl_ipd::Parameters& p) { p.retry_passes = -1; });
+  bad([](pcl_ipd::Parameters& p) { p.min_tunnel_edges = 2; });
   bad([](pcl_ipd::Parameters& p) { p.up = Eigen::Vector3d::Zero(); });
   bad([](pcl_ipd::Parameters& p) { p.max_normal_deviation = 0; });
 }

@@ -80,6 +80,12 @@ public:
   void setMaximumHoleEdges(int edges) { params_.max_hole_edges = edges; }
   int getMaximumHoleEdges() const { return params_.max_hole_edges; }
 
+  /** \brief Handles (a triangle joining two front loops of one component) are made only after
+   * growth has stopped and small holes are closed, between loops of at least this many edges
+   * that both run round a tunnel (default 6; docs/algorithm.md §5). */
+  void setMinimumTunnelEdges(int edges) { params_.min_tunnel_edges = edges; }
+  int getMinimumTunnelEdges() const { return params_.min_tunnel_edges; }
+
   /** \brief Axis that the seed triangle of each component faces (default +z, as the paper). */
   void setUpAxis(const Eigen::Vector3d& up) { params_.up = up; }
   Eigen::Vector3d getUpAxis() const { return params_.up; }

@@ -50,7 +50,7 @@ assert 0 < float(ipd["dist_mean_spacings"]) < 0.1, ipd["dist_mean_spacings"]
 stages = sum(float(ipd[s + "_s"]) for s in ["neighbours", "preparation", "growth", "holes", "output"])
 assert stages <= float(ipd["total_s"]) * 1.01 + 1e-3, (stages, ipd["total_s"])
 assert rows[1]["neighbours_s"] == "" and float(rows[1]["normals_s"]) > 0, rows[1]
-for text in ["## Machine", "## Methods", "## Overview", "## CSV columns", "| sphere 2k |"]:
+for text in ["## Machine", "## Methods", "## Overview", "## Topology", "## CSV columns", "| sphere 2k |"]:
     assert text.lower() in md.lower(), "markdown lacks " + text
 print("ok: CSV rows, columns and ImprovedIPD's clean sphere")
 PY

@@ -30,6 +30,10 @@ pcl_ipd_add_test(test_datasets test_datasets.cpp)
 # The datasets test reads PLY/PCD through PCL's io module.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
 target_link_libraries(test_datasets PRIVATE pcl_io)
+if(OpenMP_CXX_FOUND)
+  # To run the library once on one thread and compare.
+  target_link_libraries(test_datasets PRIVATE OpenMP::OpenMP_CXX)
+endif()
 
 # Another project finds the installed package with CMAKE_PREFIX_PATH only.
 add_test(NAME install_and_find_package

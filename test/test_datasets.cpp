@@ -4,13 +4,20 @@
 
 #include <support/mesh_checker.h>
 #include <support/mesh_io.h>
+#include <support/shapes.h>
 
 #include <gtest/gtest.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <pcl/io/pcd_io.h>
 
 #include <cstdio>
 #include <ostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace pcl_ipd_test {
 namespace {
@@ -153,6 +160,39 @@ TEST(Datasets, LidarSweeps) {
     EXPECT_LE(m.components, 150u) << f << ": " << m.summary();
     EXPECT_LE(m.boundary_loops, 350u) << f << ": " << m.summary();
     EXPECT_LE(genusOf(m), 30) << f << ": " << m.summary();
+  }
+}
+
+// The guarantees on the inputs that exercise the newer rules (gap rims, lists rebuilt along
+// lines, tunnels, pleats): the same mesh again, the same with one thread, and a cancelled run
+// that still leaves a clean mesh.
+TEST(Datasets, DeterministicOnOneOrManyThreadsAndCancellableOnScans) {
+  pcl::PointCloud<pcl::PointXYZI> lidar;
+  ASSERT_EQ(pcl::io::loadPCDFile(kDemo + "/lidar_sweep.pcd", lidar), 0);
+  const std::vector<std::pair<std::string, Points>> inputs = {
+      {"lidar_sweep.pcd", toPoints(lidar)},
+      {"random sphere", sphere(20000, 3, 1.0, Eigen::Vector3d::Zero(), Sampling::Random).points},
+      {"scan-line torus", torus(12000, 4, 1.0, 0.4, Sampling::ScanLines).points}};
+  for (const auto& [name, pts] : inputs) {
+    const IpdRun first = reconstruct(pts), again = reconstruct(pts);
+    EXPECT_EQ(first.triangles, again.triangles) << name;
+#ifdef _OPENMP
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const IpdRun single = reconstruct(pts);
+    omp_set_num_threads(threads);
+    EXPECT_EQ(first.triangles, single.triangles) << name << ": one thread";
+#endif
+    pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+    const std::size_t half = first.triangles.size() / 2;
+    ipd.setProgressCallback([half](const pcl_ipd::Progress& p) {
+      return !(std::string(p.stage) == "growth" && p.triangles > half);
+    });
+    const IpdRun cut = reconstruct<pcl::PointXYZ>(toCloud(pts), ipd);
+    EXPECT_TRUE(ipd.wasCancelled()) << name;
+    EXPECT_LT(cut.triangles.size(), first.triangles.size()) << name;
+    const MeshReport m = checkMesh(toPoints(*toCloud(pts)), cut.triangles);
+    EXPECT_TRUE(m.isCleanManifold()) << name << ": " << m.summary();
   }
 }
 

@@ -58,12 +58,7 @@ public:
   }
 
   /// The k nearest points to sorted position s other than itself, into hits (size k), sorted.
-  int query(int s, int k, Hit* hits) const {
-    Query q{sorted_[s], order_[s], k, hits, 0};
-    double offset[3] = {0, 0, 0};
-    search(0, 0.0, offset, q);
-    return q.count;
-  }
+  int query(int s, int k, Hit* hits) const { return query(sorted_[s], order_[s], k, hits); }
 
 private:
   struct Query {

@@ -8,9 +8,9 @@ if (!exists("out")) out = "docs/benchmark_times.png"
 if (!exists("shapes")) shapes = "sphere torus genus2 cube thinSlab"
 if (!exists("noisy")) noisy = 0.1
 
-methods = "ipd gp3 cgal"
-names = "ImprovedIPD 'GP3 + normals' 'CGAL advancing front'"
-colours = "#1b6ca8 #d95f02 #1b9e77"
+methods = "ipd gp3 cgal cgal-ss"
+names = "ImprovedIPD 'GP3 + normals' 'CGAL advancing front' 'CGAL scale space'"
+colours = "#1b6ca8 #d95f02 #1b9e77 #7570b3"
 
 set datafile separator comma
 set datafile columnheaders

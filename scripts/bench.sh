@@ -53,9 +53,10 @@ fi
 status=0
 "$build/bench/pcl_ipd_bench" "${args[@]}" --note "$note" "${extra[@]}" || status=$?
 # The report exists even when an input file could not be read (status 1); plot what there is.
-# One panel per sampled shape in the CSV, found by the column names.
+# One panel per blue-noise shape in the CSV, found by the column names (gnuplot takes the
+# families as a space-separated list, so "sphere random" and the like are left out).
 shapes=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-  $col["kind"] == "sampled" && !seen[$col["family"]]++ { printf "%s ", $col["family"] }' \
+  $col["kind"] == "sampled" && $col["family"] !~ / / && !seen[$col["family"]]++ { printf "%s ", $col["family"] }' \
   "$out/benchmarks.csv" 2>/dev/null || true)
 if [ -n "$shapes" ]; then
   gnuplot -e "csv='$out/benchmarks.csv'; out='$out/benchmark_times.png'; shapes='$shapes'" \

@@ -240,7 +240,7 @@ void Grower::remove(int t) {
   for (const auto& e : new_front_) queue_.push_back(e);
 }
 
-std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
+std::vector<Triangle> Grower::peelAround(const std::vector<int>& loop) {
   std::vector<int> around;
   for (int v : loop)
     mesh_.forEachEdge(v, [&](int e, int) {
@@ -251,17 +251,22 @@ std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
       }
     });
   std::sort(around.begin(), around.end());
-  std::size_t removed = 0;
+  std::vector<Triangle> removed;
   // Peeling one triangle can make its neighbour removable; a few sweeps reach them all.
   for (bool changed = true; changed;) {
     changed = false;
     for (int t : around)
       if (mesh_.alive(t) && mesh_.removable(t)) {
+        removed.push_back(mesh_.triangles()[t]);
         remove(t);
-        ++removed;
         changed = true;
       }
   }
+  return removed;
+}
+
+std::size_t Grower::retractAndRegrow(const std::vector<int>& loop) {
+  const std::size_t removed = peelAround(loop).size();
   drain();
   return removed;
 }

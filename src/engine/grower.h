@@ -38,8 +38,11 @@ public:
   /// Takes out triangle t, which must be alive and removable(); its freed edges join the front.
   void remove(int t);
   bool cancelled() const { return cancelled_; }
-  /// Removes the triangles around `loop` that can go without pinching a vertex, then grows the
-  /// opening again with the usual rules; returns the number of triangles removed.
+  /// Removes the triangles at the vertices of `loop` that can go without pinching a vertex;
+  /// returns them in the order they were removed.
+  std::vector<Triangle> peelAround(const std::vector<int>& loop);
+  /// peelAround(), then grows the opening again with the usual rules; returns the number of
+  /// triangles removed.
   std::size_t retractAndRegrow(const std::vector<int>& loop);
   /// Marks every front edge still active (made by hole filling, never processed) a boundary
   /// edge, and tells the observer, so that the events account for every open edge.

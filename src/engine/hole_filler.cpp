@@ -5,7 +5,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <limits>
 
 namespace pcl_ipd {
 namespace detail {
@@ -201,25 +200,7 @@ void reinsert(Grower& g, const std::vector<Eigen::Vector3d>& pos, int p, std::si
 bool closeByReplacingRing(Grower& g, const std::vector<Eigen::Vector3d>& pos,
                           const std::vector<int>& loop, int max_edges) {
   MeshState& mesh = g.mesh();
-  std::vector<int> ring;
-  for (int v : loop)
-    mesh.forEachEdge(v, [&](int e, int) {
-      for (int side = 0; side < 2; ++side) {
-        const int t = mesh.edgeTriangle(e, side);
-        if (t >= 0 && std::find(ring.begin(), ring.end(), t) == ring.end()) ring.push_back(t);
-      }
-    });
-  std::sort(ring.begin(), ring.end());
-  std::vector<Triangle> removed;
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (int t : ring)
-      if (mesh.alive(t) && mesh.removable(t)) {
-        removed.push_back(mesh.triangles()[t]);
-        g.remove(t);
-        changed = true;
-      }
-  }
+  const std::vector<Triangle> removed = g.peelAround(loop);
   std::vector<int> wider;
   for (const Triangle& t : removed)
     for (int v : t)

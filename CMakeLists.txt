@@ -35,6 +35,7 @@ add_library(pcl_ipd SHARED
   src/engine/hole_filler.cpp
   src/engine/spatial_order.cpp
   src/engine/triangulate.cpp
+  src/engine/reconstruct.cpp
   src/improved_ipd.cpp
 )
 add_library(pcl_ipd::pcl_ipd ALIAS pcl_ipd)

@@ -2,6 +2,8 @@
 // whatever triangles come out are still clean and index the input cloud.
 #include "run_ipd.h"
 
+#include <pcl_ipd/engine/reconstruct.h>
+
 #include <support/mesh_checker.h>
 #include <support/shapes.h>
 
@@ -9,6 +11,7 @@
 #include <pcl/common/io.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <set>
 
@@ -224,6 +227,182 @@ TEST(BadInput, RandomNoiseBallStaysClean) {
   for (int p = 0; p < 3000; ++p) pts.emplace_back(next(), next(), next());
   const IpdRun r = reconstruct(pts);
   expectClean(pts, r.triangles);
+}
+
+// --- hostile values and coordinates (issue 10) ----------------------------------------------
+
+pcl_ipd::Result runDouble(const Points& pts, const pcl_ipd::Parameters& p = {}) {
+  return pcl_ipd::reconstructPoints(pts, {}, p);
+}
+
+TEST(BadInput, EveryParameterAtExtremesGivesAnErrorOrAMesh) {
+  const Sample s = sphere(600, 6);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr int big = std::numeric_limits<int>::max(), small = std::numeric_limits<int>::min();
+  using P = pcl_ipd::Parameters;
+  const std::vector<std::function<void(P&)>> rejected = {
+      [](P& p) { p.k_nearest = big; }, // k + 5 used to overflow and crash
+      [](P& p) { p.k_nearest = big - 4; },
+      [](P& p) { p.k_nearest = small; },
+      [](P& p) { p.k_nearest = pcl_ipd::kMaxKNearest + 1; },
+      [](P& p) { p.theta = inf; },
+      [](P& p) { p.min_triangle_angle = nan; },
+      [](P& p) { p.max_normal_deviation = -inf; },
+      [](P& p) { p.preferred_max_fold = nan; },
+      [](P& p) { p.max_surface_deviation = inf; },
+      [](P& p) { p.retry_passes = big; },
+      [](P& p) { p.max_hole_edges = big; }, // 3 * max_hole_edges used to overflow
+      [](P& p) { p.max_hole_edges = small; },
+      [](P& p) { p.min_tunnel_edges = small; },
+      [](P& p) { p.energy = static_cast<pcl_ipd::EnergyMode>(200); },
+      [=](P& p) { p.up = Eigen::Vector3d(nan, 0, 1); },
+      [=](P& p) { p.up = Eigen::Vector3d(inf, 0, 0); },
+  };
+  for (std::size_t c = 0; c < rejected.size(); ++c) {
+    P p;
+    rejected[c](p);
+    const pcl_ipd::Result r = runDouble(s.points, p);
+    EXPECT_FALSE(r.ok) << "case " << c;
+    EXPECT_TRUE(r.triangles.empty()) << "case " << c;
+    EXPECT_FALSE(r.message.empty()) << "case " << c;
+    const IpdRun t = reconstruct(s.points, p); // the PCL class validates the same way
+    EXPECT_TRUE(t.triangles.empty()) << "case " << c;
+    EXPECT_EQ(t.summary.message, r.message) << "case " << c;
+  }
+  const std::vector<std::function<void(P&)>> accepted = {
+      [](P& p) { p.k_nearest = pcl_ipd::kMaxKNearest; }, // clamped to the cloud, with a warning
+      [](P& p) { p.min_tunnel_edges = big; },
+      [](P& p) { p.retry_passes = pcl_ipd::kMaxRetryPasses; },
+      [](P& p) { p.max_hole_edges = pcl_ipd::kMaxHoleEdges; },
+      [](P& p) { p.up = Eigen::Vector3d(1e300, 1e300, 0); },
+      [](P& p) { p.up = Eigen::Vector3d(0, 0, 1e-300); },
+      [](P& p) { p.theta = 0; },
+      [](P& p) { p.max_surface_deviation = M_PI / 2; },
+  };
+  for (std::size_t c = 0; c < accepted.size(); ++c) {
+    P p;
+    accepted[c](p);
+    const pcl_ipd::Result r = runDouble(s.points, p);
+    EXPECT_TRUE(r.ok) << "case " << c << ": " << r.message;
+    expectClean(s.points, r.triangles);
+  }
+}
+
+TEST(BadInput, KIsClampedToTheDistinctPointsWithAWarning) {
+  const Sample s = sphere(60, 7);
+  Points pts = s.points;
+  pts.insert(pts.end(), s.points.begin(), s.points.end());
+  pcl_ipd::Parameters p;
+  p.k_nearest = 400;
+  const pcl_ipd::Result r = runDouble(pts, p);
+  ASSERT_TRUE(r.ok) << r.message;
+  bool warned = false;
+  const std::string clamped = "using " + std::to_string(s.points.size() - 1);
+  for (const auto& w : r.warnings) warned = warned || w.find(clamped) != std::string::npos;
+  EXPECT_TRUE(warned);
+  expectClean(pts, r.triangles);
+}
+
+TEST(BadInput, CopiesNeverCrowdOutNeighbours) {
+  // Every point ten times (exactly, or within 1e-9 spacings): the same closed sphere as one copy.
+  const Sample s = sphere(5000, 8);
+  for (const double jitter : {0.0, 1e-11}) {
+    Points pts;
+    for (int copy = 0; copy < 10; ++copy)
+      for (const auto& q : s.points) pts.push_back(q + Eigen::Vector3d::Constant(copy * jitter));
+    for (const bool pcl_class : {false, true}) {
+      const Triangles tris = pcl_class ? reconstruct(pts).triangles : runDouble(pts).triangles;
+      const MeshReport m = checkMesh(pts, tris);
+      EXPECT_TRUE(m.isCleanManifold()) << jitter << ": " << m.summary();
+      EXPECT_EQ(m.components, 1u) << jitter << " " << pcl_class;
+      EXPECT_EQ(m.boundary_edges, 0u) << jitter << " " << pcl_class;
+      EXPECT_EQ(m.vertices_used, s.points.size()) << jitter << " " << pcl_class;
+    }
+  }
+}
+
+TEST(BadInput, IdenticalAndNearIdenticalSetsFailFast) {
+  // Both used to take a k-d tree query per point that visited every other point.
+  const pcl_ipd::Result same = runDouble(Points(200000, Eigen::Vector3d(3, -1, 7)));
+  EXPECT_FALSE(same.ok);
+  EXPECT_NE(same.message.find("distinct"), std::string::npos) << same.message;
+  EXPECT_EQ(same.duplicates, 199999u);
+  // Within a few rounding errors of 1e6: one point written differently.
+  Points near;
+  double x = 1e6;
+  for (int p = 0; p < 100000; ++p) {
+    near.emplace_back(x, 1e6, 1e6);
+    if (p % 3 == 0) x = std::nextafter(x, 2e6);
+  }
+  const pcl_ipd::Result r = runDouble(near);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("rounding"), std::string::npos) << r.message;
+}
+
+// Points on a grid of 2^-24 input units: adding any offset up to 2^28 to them is exact in double,
+// so a run that works relative to a local origin must see the same cloud at every offset.
+Points onDyadicGrid(const Points& pts) {
+  Points q;
+  for (const auto& p : pts) q.push_back((p * 16777216.0).array().round().matrix() / 16777216.0);
+  return q;
+}
+
+TEST(BadInput, GeoreferencedCloudsGiveTheSameFacesAsAtTheOrigin) {
+  for (const auto& [shape, scale] :
+       {std::make_pair(std::string("sphere"), 1.0), std::make_pair(std::string("plane"), 1000.0)}) {
+    const Sample s = shape == "sphere"
+                         ? sphere(4000, 9, 1.0, Eigen::Vector3d::Zero(), Sampling::Random)
+                         : planeWithHole(4000, 9, Sampling::Random);
+    Points base;
+    for (const auto& p : s.points) base.push_back(p * scale); // a 1 m ball or a 1 km terrain
+    base = onDyadicGrid(base);
+    const pcl_ipd::Result at_origin = runDouble(base);
+    ASSERT_TRUE(at_origin.ok) << at_origin.message;
+    expectClean(base, at_origin.triangles);
+    for (const Eigen::Vector3d& offset :
+         {Eigen::Vector3d(1e5, 1e5, 0), Eigen::Vector3d(4.5e5, 5.4e6, 120),
+          Eigen::Vector3d(-3e7, 2e7, 1e7), Eigen::Vector3d(1e8, 1e8, 1e8)}) {
+      Points moved;
+      for (const auto& p : base) moved.push_back(p + offset);
+      const pcl_ipd::Result r = runDouble(moved);
+      EXPECT_EQ(r.triangles, at_origin.triangles) << shape << " at " << offset.transpose();
+      expectClean(moved, r.triangles);
+    }
+  }
+}
+
+TEST(BadInput, FarOutliersDoNotCostTheRestItsPrecision) {
+  const Sample s = sphere(8000, 10);
+  const pcl_ipd::Result clean = runDouble(s.points);
+  for (const double far : {1e15, 1e17, 1e300}) {
+    Points pts = s.points;
+    pts.emplace_back(far, -far, far);
+    const pcl_ipd::Result r = runDouble(pts);
+    ASSERT_TRUE(r.ok) << far << ": " << r.message;
+    const MeshReport m = checkMesh(pts, r.triangles);
+    EXPECT_TRUE(m.isCleanManifold()) << far << ": " << m.summary();
+    EXPECT_EQ(m.boundary_edges, 0u) << far;
+    EXPECT_EQ(r.triangles.size(), clean.triangles.size()) << far;
+  }
+}
+
+TEST(BadInput, FloatCloudsFarFromTheOriginStayClean) {
+  // At 1e6, float storage rounds to 1/16: the sphere becomes a lattice full of coplanar and
+  // cocircular points. The mesh must still be valid, on the coordinates the cloud holds.
+  for (const auto& [radius, offset] : {std::make_pair(20.0, 1e6), std::make_pair(20.0, 3e6),
+                                       std::make_pair(1.0, 1e6), std::make_pair(3.0, 1e6)}) {
+    const Sample s = sphere(6000, 11, radius);
+    Points pts;
+    for (const auto& p : s.points)
+      pts.push_back(p + Eigen::Vector3d(offset, -offset, 0.5 * offset));
+    Cloud::Ptr cloud = toCloud(pts);
+    pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+    const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
+    ASSERT_FALSE(r.triangles.empty()) << radius << " " << offset << ": " << r.summary.message;
+    const MeshReport m = checkMesh(toPoints(*cloud), r.triangles);
+    EXPECT_TRUE(m.isCleanManifold()) << radius << " " << offset << ": " << m.summary();
+  }
 }
 
 } // namespace

@@ -53,7 +53,7 @@ public:
   void setEnergyMode(pcl_ipd::EnergyMode mode) { params_.energy = mode; }
   pcl_ipd::EnergyMode getEnergyMode() const { return params_.energy; }
 
-  /** \brief Triangles with a smaller angle are never made, radians (default 1 degree). */
+  /** \brief Triangles with a smaller angle are never made, radians (default 0.1 degree). */
   void setMinimumTriangleAngle(double angle) { params_.min_triangle_angle = angle; }
   double getMinimumTriangleAngle() const { return params_.min_triangle_angle; }
 

@@ -12,7 +12,7 @@ namespace pcl_ipd {
 namespace detail {
 namespace {
 
-// Closer than this (relative to the median spacing) two points are one sample: a triangle on
+// Closer than this (relative to a point's kNN radius) two points are one sample: a triangle on
 // both would be degenerate, and a kNN list full of copies would hide the real neighbours.
 constexpr double kDuplicateRelativeDistance = 1e-6;
 // Surface variation lambda0 / (lambda0 + lambda1 + lambda2) below which a neighbourhood counts
@@ -24,6 +24,9 @@ constexpr double kPlanarVariation = 0.05;
 // a scan line): its kNN list all lies on one side (see onRim). Such a point's reach grows by this
 // factor, so that edges can cross the gap to the far rim.
 constexpr double kRimReach = 2.0;
+
+// Points closer than this many rounding errors of their coordinates count as coincident.
+constexpr double kRoundingSpacings = 256;
 
 // A kNN list whose second variance is below this share of the largest lies along a line.
 constexpr double kLinearShare = 0.05;
@@ -88,6 +91,35 @@ double medianNearestDistance(const EngineInput& in, const std::vector<char>& usa
   if (d.empty()) return 0;
   auto mid = d.begin() + d.size() / 2;
   std::nth_element(d.begin(), mid, d.end());
+  return *mid;
+}
+
+// Per-axis median of the usable points: the working origin. Unlike the bounding box's centre it
+// stays among the points when a few lie 1e15 away, so their coordinates keep all their digits.
+Eigen::Vector3d medianPoint(const std::vector<Eigen::Vector3d>& pts,
+                            const std::vector<char>& usable) {
+  std::vector<double> v;
+  v.reserve(pts.size());
+  Eigen::Vector3d m;
+  for (int d = 0; d < 3; ++d) {
+    v.clear();
+    for (std::size_t p = 0; p < pts.size(); ++p)
+      if (usable[p]) v.push_back(pts[p][d]);
+    auto mid = v.begin() + v.size() / 2;
+    std::nth_element(v.begin(), mid, v.end());
+    m[d] = *mid;
+  }
+  return m;
+}
+
+double medianDistance(const std::vector<Eigen::Vector3d>& pts, const std::vector<char>& usable,
+                      const Eigen::Vector3d& centre) {
+  std::vector<double> v;
+  v.reserve(pts.size());
+  for (std::size_t p = 0; p < pts.size(); ++p)
+    if (usable[p]) v.push_back((pts[p] - centre).cwiseAbs().maxCoeff());
+  auto mid = v.begin() + v.size() / 2;
+  std::nth_element(v.begin(), mid, v.end());
   return *mid;
 }
 
@@ -208,21 +240,19 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   out.usable.assign(n, 0);
   for (int p = 0; p < n; ++p) out.usable[p] = finite(pts[p]);
 
-  out.spacing = medianNearestDistance(in, out.usable);
-  if (!(out.spacing > 0)) {
-    message = "fewer than three distinct finite points";
-    return false;
-  }
-
-  // Lower index wins, so the choice of the surviving copy is deterministic. Decided on the
-  // finite points before any is dropped, so that points can be judged in parallel.
-  const double dup2 = std::pow(kDuplicateRelativeDistance * out.spacing, 2);
+  // Copies are judged against each point's own list radius, not the cloud's spacing: where
+  // every point comes with near copies, the spacing measured would be that of the copies. Lower
+  // index wins, so the surviving copy is deterministic; decided on the finite points before any
+  // is dropped, so that points can be judged in parallel.
   std::vector<char> copy(n, 0);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static)
 #endif
   for (int p = 0; p < n; ++p) {
     if (!out.usable[p]) continue;
+    double radius2 = 0;
+    forEachListed(in, out.usable, p, [&](double d2, int) { radius2 = std::max(radius2, d2); });
+    const double dup2 = kDuplicateRelativeDistance * kDuplicateRelativeDistance * radius2;
     bool c = false;
     forEachListed(in, out.usable, p, [&](double d2, int q) { c = c || (d2 <= dup2 && q < p); });
     copy[p] = c;
@@ -233,19 +263,28 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       ++out.duplicates;
     }
 
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
-  Eigen::Vector3d hi = -lo;
-  for (int p = 0; p < n; ++p)
-    if (out.usable[p]) {
-      ++out.usable_count;
-      lo = lo.cwiseMin(pts[p]);
-      hi = hi.cwiseMax(pts[p]);
-    }
+  out.spacing = medianNearestDistance(in, out.usable);
+  if (!(out.spacing > 0)) {
+    message = "fewer than three distinct finite points";
+    return false;
+  }
+  for (int p = 0; p < n; ++p) out.usable_count += out.usable[p];
   if (out.usable_count < 3) {
     message = "fewer than three distinct finite points";
     return false;
   }
-  out.centre = 0.5 * (lo + hi);
+  out.centre = medianPoint(pts, out.usable);
+  // Coordinates carry a rounding error of about eps times their magnitude: points closer than a
+  // few hundred such errors are the same point written differently, and their "geometry" is
+  // noise. Magnitude is that of the centre plus the typical offset from it, so that one far
+  // outlier does not condemn the rest.
+  const double magnitude =
+      out.centre.cwiseAbs().maxCoeff() + medianDistance(pts, out.usable, out.centre);
+  if (out.spacing <= kRoundingSpacings * std::numeric_limits<double>::epsilon() * magnitude) {
+    message = "the points coincide to within the rounding of their coordinates (spacing " +
+              std::to_string(out.spacing) + " at magnitude " + std::to_string(magnitude) + ")";
+    return false;
+  }
   const double scale = 1.0 / out.spacing;
   out.pos.assign(n, Eigen::Vector3d::Zero());
   for (int p = 0; p < n; ++p)
@@ -279,6 +318,26 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       int* dst = out.knn.data() + static_cast<std::size_t>(p) * k;
       for (int e = 0; e < m; ++e) dst[e] = entries[e].index;
       out.knn_count[p] = m;
+    }
+  }
+  // Lists that lost entries to near duplicates are searched again among the distinct points,
+  // so that copies never crowd out real neighbours.
+  std::vector<int> crowded;
+  for (int p = 0; p < n; ++p) {
+    if (!out.usable[p] || out.knn_count[p] >= k) continue;
+    bool lost = false;
+    forEachListed(in, copy, p, [&](double, int) { lost = true; });
+    if (lost) crowded.push_back(p);
+  }
+  if (!crowded.empty()) {
+    std::vector<int> lists;
+    nearestNeighboursAmong(out.pos, out.usable, crowded, k, lists);
+    for (std::size_t q = 0; q < crowded.size(); ++q) {
+      const int* src = lists.data() + q * k;
+      int* dst = out.knn.data() + static_cast<std::size_t>(crowded[q]) * k;
+      int m = 0;
+      for (; m < k && src[m] >= 0; ++m) dst[m] = src[m];
+      out.knn_count[crowded[q]] = m;
     }
   }
   // One fit per point gives its plane, and tells the lists that lie along a line; those are

@@ -11,9 +11,9 @@
 namespace pcl_ipd {
 namespace detail {
 
-/// The point set as the growth sees it. Coordinates are centred on the bounding box and scaled
-/// so that the median nearest-neighbour spacing is 1: every tolerance below is then relative to
-/// the sampling, whatever the cloud's offset or unit.
+/// The point set as the growth sees it. Coordinates are centred on the points' per-axis median
+/// and scaled so that the median nearest-neighbour spacing is 1: every tolerance below is then
+/// relative to the sampling, whatever the cloud's offset, unit or outliers.
 struct PreparedCloud {
   std::vector<Eigen::Vector3d> pos;
   /// Unit input normals, zero where unknown; empty when the input has none.

@@ -9,7 +9,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <new>
 #include <numeric>
 #include <sstream>
 #include <utility>
@@ -77,8 +79,11 @@ void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mes
 
 std::string validateParameters(const Parameters& p) {
   std::ostringstream why;
-  if (p.k_nearest < 3)
-    why << "k nearest neighbours must be at least 3 (got " << p.k_nearest << ")";
+  if (p.k_nearest < 3 || p.k_nearest > kMaxKNearest)
+    why << "k nearest neighbours must be in [3, " << kMaxKNearest << "] (got " << p.k_nearest
+        << ")";
+  else if (p.energy != EnergyMode::Literal && p.energy != EnergyMode::HalfAngle)
+    why << "unknown energy mode " << static_cast<int>(p.energy);
   else if (!(p.theta >= 0 && p.theta < M_PI / 2))
     why << "theta must be in [0, pi/2) radians (got " << p.theta << ")";
   else if (!(p.min_triangle_angle >= 0 && p.min_triangle_angle < M_PI / 3))
@@ -92,13 +97,14 @@ std::string validateParameters(const Parameters& p) {
   else if (!(p.max_surface_deviation > 0 && p.max_surface_deviation <= M_PI / 2))
     why << "maximum surface deviation must be in (0, pi/2] radians (got " << p.max_surface_deviation
         << ")";
-  else if (p.retry_passes < 0)
-    why << "retry passes must not be negative (got " << p.retry_passes << ")";
-  else if (p.max_hole_edges < 0)
-    why << "maximum hole size must not be negative (got " << p.max_hole_edges << ")";
+  else if (p.retry_passes < 0 || p.retry_passes > kMaxRetryPasses)
+    why << "retry passes must be in [0, " << kMaxRetryPasses << "] (got " << p.retry_passes << ")";
+  else if (p.max_hole_edges < 0 || p.max_hole_edges > kMaxHoleEdges)
+    why << "maximum hole size must be in [0, " << kMaxHoleEdges << "] edges (got "
+        << p.max_hole_edges << ")";
   else if (p.min_tunnel_edges < 3)
     why << "minimum tunnel outline must be at least 3 edges (got " << p.min_tunnel_edges << ")";
-  else if (!p.up.allFinite() || p.up.norm() == 0)
+  else if (!p.up.allFinite() || !(p.up.stableNorm() > 0))
     why << "up axis must be a finite non-zero vector";
   return why.str();
 }
@@ -114,7 +120,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   auto t0 = Clock::now();
   detail::PreparedCloud cloud;
   Parameters p = params;
-  p.up.normalize();
+  p.up.stableNormalize(); // any finite non-zero axis, 1e-300 or 1e300 alike
   const bool prepared = detail::prepareCloud(input, p.k_nearest, cloud, r.message);
   input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
@@ -122,8 +128,9 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   r.times.preparation = since(t0);
   if (!prepared) return r;
   if (cloud.duplicates > 0)
-    r.warnings.push_back(std::to_string(cloud.duplicates) +
-                         " duplicate points were ignored (closer than 1e-6 spacings to another)");
+    r.warnings.push_back(
+        std::to_string(cloud.duplicates) +
+        " duplicate points were ignored (closer than 1e-6 neighbourhood radii to another)");
 
   t0 = Clock::now();
   detail::Grower grower(cloud, p, callbacks);
@@ -174,6 +181,11 @@ Result triangulate(EngineInput input, const Parameters& params, const EngineCall
   Result r;
   r.message = validateParameters(params);
   if (!r.message.empty()) return r;
+  if (input.points.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    r.message = "too many points (" + std::to_string(input.points.size()) + "; at most " +
+                std::to_string(std::numeric_limits<int>::max() - 1) + ")";
+    return r;
+  }
   if (input.stride < 0 ||
       input.neighbours.size() < input.points.size() * static_cast<std::size_t>(input.stride)) {
     r.message = "inconsistent engine input (neighbour lists do not match the points)";
@@ -190,7 +202,13 @@ Result triangulate(EngineInput input, const Parameters& params, const EngineCall
         std::make_unique<IndexMappingObserver<std::vector<int>>>(*callbacks.observer, order.order);
     working.observer = mapped.get();
   }
-  r = grow(std::move(input), params, working);
+  try {
+    r = grow(std::move(input), params, working);
+  } catch (const std::bad_alloc&) {
+    r = Result();
+    r.message = "out of memory";
+    return r;
+  }
   r.times.preparation += ordering;
   const auto t1 = Clock::now();
   detail::toInputOrder(r, order);

@@ -30,9 +30,19 @@ enum class PointState : std::uint8_t {
   Fixed = 4,    ///< interior: its fan of triangles is closed
 };
 
-/// \brief Every tunable of the algorithm, with the paper's defaults.
+/// \brief Largest k_nearest accepted: the paper works with 20..50, and the growth's cost rises
+/// with k times the list length, so thousands would only make a run take minutes.
+constexpr int kMaxKNearest = 500;
+/// \brief Largest max_hole_edges accepted: a hole is closed by a search cubic in its edges.
+constexpr int kMaxHoleEdges = 100;
+/// \brief Largest retry_passes accepted (each pass stops early once nothing changes).
+constexpr int kMaxRetryPasses = 100;
+
+/// \brief Every tunable of the algorithm, with the paper's defaults. validateParameters()
+/// accepts any value of every field, reporting those out of range.
 struct Parameters {
-  /// k of the k-nearest-neighbour lists (paper: 20..50, 30 in all its experiments).
+  /// k of the k-nearest-neighbour lists (paper: 20..50, 30 in all its experiments), in
+  /// [3, kMaxKNearest].
   int k_nearest = 30;
   /// Opening angle theta of faces F2/F3, radians, in [0, pi/2) (paper: 45 degrees).
   double theta = M_PI / 4.0;

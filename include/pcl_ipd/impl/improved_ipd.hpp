@@ -2,8 +2,7 @@
 #define PCL_IPD_IMPL_IMPROVED_IPD_HPP_
 
 #include <pcl_ipd/engine/index_mapping_observer.h>
-#include <pcl_ipd/engine/nearest_neighbours.h>
-#include <pcl_ipd/engine/triangulate.h>
+#include <pcl_ipd/engine/reconstruct.h>
 #include <pcl_ipd/improved_ipd.h>
 
 #include <pcl/common/point_tests.h>
@@ -110,79 +109,62 @@ template <typename PointInT>
 void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   const std::string class_name = getClassName();
   const char* name = class_name.c_str();
-  const auto start = std::chrono::steady_clock::now();
   const int n = static_cast<int>(usable_.size());
 
-  // kNN from the user's search object, else from the engine's own k-d tree (exact, and without
-  // FLANN's per-query allocations). A few extra neighbours make up for duplicates.
-  const int stride = std::min(params_.k_nearest + 5, n - 1);
-  if (params_.k_nearest > n - 1)
-    PCL_WARN("[pcl::%s::reconstruct] k = %d is larger than the %d other points; using %d.\n", name,
-             params_.k_nearest, n - 1, n - 1);
-
+  // Float to double is exact: the mesh is decided on the very coordinates output.cloud holds.
   std::vector<Eigen::Vector3d> points(n);
   for (int p = 0; p < n; ++p)
     points[p] = (*input_)[usable_[p]].getVector3fMap().template cast<double>();
+  std::vector<Eigen::Vector3d> normals;
+  if constexpr (pcl::traits::has_normal_v<PointInT>) {
+    if (params_.use_input_normals) {
+      normals.resize(n);
+      for (int p = 0; p < n; ++p)
+        normals[p] = (*input_)[usable_[p]].getNormalVector3fMap().template cast<double>();
+    }
+  }
 
-  std::vector<int> neighbours;
-  bool cancelled = false;
-  if (!tree_) {
-    cancelled = !pcl_ipd::nearestNeighbours(points, stride, neighbours, progress_);
-  } else {
-    // Organised searches only approximate kNN; they are used as given, as PCL's own classes do.
-    tree_->setInputCloud(input_, pcl::IndicesConstPtr(new pcl::Indices(usable_)));
-    std::vector<int> local(input_->size(), -1);
-    for (int p = 0; p < n; ++p) local[usable_[p]] = p;
-    neighbours.assign(static_cast<std::size_t>(n) * stride, -1);
-    constexpr int kChunk = 16384;
-    for (int begin = 0; begin < n && !cancelled; begin += kChunk) {
-      const int end = std::min(n, begin + kChunk);
+  // The user's search object, if any, on the distinct points the engine keeps; else the
+  // engine's own exact k-d tree (without FLANN's per-query allocations).
+  pcl_ipd::NeighbourSearch search;
+  if (tree_) {
+    search = [this](const std::vector<int>& kept, int stride, std::vector<int>& neighbours) {
+      // Organised searches only approximate kNN; they are used as given, as PCL's own classes do.
+      const int m = static_cast<int>(kept.size());
+      pcl::IndicesPtr subset(new pcl::Indices(m));
+      for (int i = 0; i < m; ++i) (*subset)[i] = usable_[kept[i]];
+      tree_->setInputCloud(input_, subset);
+      std::vector<int> local(input_->size(), -1);
+      for (int i = 0; i < m; ++i) local[(*subset)[i]] = i;
+      neighbours.assign(static_cast<std::size_t>(m) * stride, -1);
+      constexpr int kChunk = 16384;
+      for (int begin = 0; begin < m; begin += kChunk) {
+        const int end = std::min(m, begin + kChunk);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static)
 #endif
-      for (int p = begin; p < end; ++p) {
-        pcl::Indices nn;
-        std::vector<float> d2;
-        tree_->nearestKSearch((*input_)[usable_[p]], stride + 1, nn, d2);
-        int* dst = neighbours.data() + static_cast<std::size_t>(p) * stride;
-        int m = 0;
-        for (std::size_t e = 0; e < nn.size() && m < stride; ++e) {
-          const int q =
-              (nn[e] >= 0 && static_cast<std::size_t>(nn[e]) < local.size()) ? local[nn[e]] : -1;
-          if (q != p) dst[m++] = q; // the engine ignores -1 entries
+        for (int i = begin; i < end; ++i) {
+          pcl::Indices nn;
+          std::vector<float> d2;
+          tree_->nearestKSearch((*input_)[(*subset)[i]], stride + 1, nn, d2);
+          int* dst = neighbours.data() + static_cast<std::size_t>(i) * stride;
+          int e = 0;
+          for (std::size_t j = 0; j < nn.size() && e < stride; ++j) {
+            const int q =
+                (nn[j] >= 0 && static_cast<std::size_t>(nn[j]) < local.size()) ? local[nn[j]] : -1;
+            if (q != i) dst[e++] = q; // the engine ignores -1 entries
+          }
+        }
+        if (progress_) {
+          pcl_ipd::Progress pr;
+          pr.stage = "neighbours";
+          pr.done = static_cast<std::size_t>(end);
+          pr.total = static_cast<std::size_t>(m);
+          if (!progress_(pr)) return false;
         }
       }
-      if (progress_) {
-        pcl_ipd::Progress pr;
-        pr.stage = "neighbours";
-        pr.done = static_cast<std::size_t>(end);
-        pr.total = static_cast<std::size_t>(n);
-        cancelled = !progress_(pr);
-      }
-    }
-  }
-  const double neighbour_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (cancelled) {
-    PCL_WARN("[pcl::%s::reconstruct] Cancelled by the progress callback; the mesh is empty.\n",
-             name);
-    for (const auto idx : usable_) point_states_[idx] = static_cast<int>(pcl_ipd::PointState::Free);
-    summary_.cancelled = true;
-    summary_.message = "cancelled by the progress callback; the mesh is empty";
-    summary_.times.neighbours = neighbour_time;
-    return;
-  }
-
-  pcl_ipd::EngineInput in;
-  in.points = std::move(points);
-  in.neighbours = std::move(neighbours);
-  in.stride = stride;
-  if constexpr (pcl::traits::has_normal_v<PointInT>) {
-    if (params_.use_input_normals) {
-      in.normals.resize(n);
-      for (int p = 0; p < n; ++p)
-        in.normals[p] = (*input_)[usable_[p]].getNormalVector3fMap().template cast<double>();
-    }
+      return true;
+    };
   }
   pcl_ipd::EngineCallbacks callbacks;
   callbacks.progress = progress_;
@@ -192,7 +174,9 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     callbacks.observer = mapped.get();
   }
 
-  pcl_ipd::Result result = pcl_ipd::triangulate(std::move(in), params_, callbacks);
+  pcl_ipd::Result result = pcl_ipd::reconstructPoints(points, normals, params_, callbacks, search);
+  points = std::vector<Eigen::Vector3d>();
+  normals = std::vector<Eigen::Vector3d>();
   const auto out_start = std::chrono::steady_clock::now();
 
   for (const auto& w : result.warnings) PCL_WARN("[pcl::%s::reconstruct] %s.\n", name, w.c_str());
@@ -224,7 +208,6 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   result.part_ids.clear();
   result.boundary_loops.clear();
   summary_ = std::move(result);
-  summary_.times.neighbours = neighbour_time;
   summary_.times.output +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - out_start).count();
 }

@@ -1,0 +1,44 @@
+#pragma once
+/// \file reconstruct.h
+/// \brief The whole run on double-precision points: selection of the distinct finite points,
+/// their neighbour search, and triangulate(). No PCL. pcl::ImprovedIPD calls this too.
+
+#include <pcl_ipd/engine/triangulate.h>
+
+#include <functional>
+#include <vector>
+
+namespace pcl_ipd {
+
+/// \brief The points a run can use.
+struct PointSelection {
+  /// Indices of the finite points that are the first (lowest index) of their set of
+  /// identical copies, ascending.
+  std::vector<int> kept;
+  std::size_t non_finite = 0;
+  std::size_t duplicates = 0; ///< finite points identical to a kept one
+};
+
+/// \brief Drops non-finite points and exact copies in O(n log n): copies must go before the
+/// neighbour search, because a list crowded with them hides the real neighbours, and a k-d tree
+/// over thousands of identical points answers every query by visiting all of them.
+PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points);
+
+/// \brief A neighbour search to use instead of the engine's own: fills `neighbours` with
+/// kept.size() * stride entries, for kept point i those at [i*stride, (i+1)*stride), as indices
+/// into `kept` (nearest first, -1 padded; the query itself and repeats are ignored). Returns
+/// false when the run is to be cancelled.
+using NeighbourSearch =
+    std::function<bool(const std::vector<int>& kept, int stride, std::vector<int>& neighbours)>;
+
+/// \brief Triangulates `points` (any finite double coordinates, at any offset: the engine
+/// works relative to a robust local origin). `normals` is empty or one per point. Indices in
+/// the result refer to `points`; non-finite points and copies get PointState::None.
+///
+/// k is reduced, with a warning, when the cloud has fewer than k + 1 distinct points. Never
+/// throws: a failure or cancellation is reported through Result::ok, cancelled and message.
+Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
+                         const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {});
+
+} // namespace pcl_ipd

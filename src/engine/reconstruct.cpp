@@ -1,0 +1,176 @@
+#include <pcl_ipd/engine/reconstruct.h>
+
+#include <pcl_ipd/engine/index_mapping_observer.h>
+#include <pcl_ipd/engine/nearest_neighbours.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <new>
+#include <numeric>
+#include <string>
+
+namespace pcl_ipd {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Neighbours searched beyond k, so that near duplicates (which triangulate() drops) leave
+// lists of k.
+constexpr int kExtraNeighbours = 5;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+bool finite(const Eigen::Vector3d& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+// Engine-local results (indices into kept) back to the caller's indices.
+void toCallerIndices(Result&& local, const std::vector<int>& kept, Result& r) {
+  r.triangles = std::move(local.triangles);
+  for (auto& t : r.triangles)
+    for (int& v : t) v = kept[v];
+  // A run that failed early (e.g. out of memory) has no per-point outputs.
+  if (local.states.size() == kept.size() && local.part_ids.size() == kept.size())
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      r.states[kept[i]] = local.states[i];
+      r.part_ids[kept[i]] = local.part_ids[i];
+    }
+  r.boundary_loops = std::move(local.boundary_loops);
+  for (auto& loop : r.boundary_loops)
+    for (int& v : loop) v = kept[v];
+  r.components = local.components;
+  r.duplicates += local.duplicates;
+  r.holes_filled = local.holes_filled;
+  r.mean_spacing = local.mean_spacing;
+  r.cancelled = local.cancelled;
+  r.ok = local.ok;
+  r.message = std::move(local.message);
+  for (auto& w : local.warnings) r.warnings.push_back(std::move(w));
+  r.times.preparation += local.times.preparation;
+  r.times.growth = local.times.growth;
+  r.times.holes = local.times.holes;
+  r.times.output += local.times.output;
+}
+
+Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+           const Parameters& params, const EngineCallbacks& callbacks,
+           const NeighbourSearch& search) {
+  Result r;
+  const std::size_t n = points.size();
+  r.states.assign(n, PointState::None);
+  r.part_ids.assign(n, -1);
+  r.message = validateParameters(params);
+  if (!r.message.empty()) return r;
+
+  auto t0 = Clock::now();
+  PointSelection sel = selectDistinctPoints(points);
+  const int m = static_cast<int>(sel.kept.size());
+  r.duplicates = sel.duplicates;
+  if (sel.non_finite > 0)
+    r.warnings.push_back(std::to_string(sel.non_finite) +
+                         " points with non-finite coordinates were ignored");
+  if (sel.duplicates > 0)
+    r.warnings.push_back(std::to_string(sel.duplicates) +
+                         " points were exact copies of others and were ignored");
+  r.times.preparation = since(t0);
+  if (m < 3) {
+    r.message = "fewer than three distinct finite points (" + std::to_string(n) + " given, " +
+                std::to_string(sel.non_finite) + " non-finite, " + std::to_string(sel.duplicates) +
+                " copies)";
+    return r;
+  }
+  Parameters p = params;
+  if (p.k_nearest > m - 1) {
+    p.k_nearest = std::max(3, m - 1);
+    r.warnings.push_back("k = " + std::to_string(params.k_nearest) + " is more than the " +
+                         std::to_string(m - 1) + " other distinct points; using " +
+                         std::to_string(p.k_nearest));
+  }
+  const int stride = std::min(p.k_nearest + kExtraNeighbours, m - 1);
+
+  t0 = Clock::now();
+  EngineInput in;
+  in.points.resize(m);
+  for (int i = 0; i < m; ++i) in.points[i] = points[sel.kept[i]];
+  bool searched = false;
+  if (search)
+    searched = search(sel.kept, stride, in.neighbours);
+  else
+    searched = nearestNeighbours(in.points, stride, in.neighbours, callbacks.progress);
+  r.times.neighbours = since(t0);
+  if (!searched) {
+    for (const int v : sel.kept) r.states[v] = PointState::Free;
+    r.cancelled = true;
+    r.message = "cancelled by the progress callback; the mesh is empty";
+    return r;
+  }
+  if (in.neighbours.size() != static_cast<std::size_t>(m) * stride) {
+    r.message = "the neighbour search returned " + std::to_string(in.neighbours.size()) +
+                " entries, expected " + std::to_string(static_cast<std::size_t>(m) * stride);
+    return r;
+  }
+  in.stride = stride;
+  if (normals.size() == n) {
+    in.normals.resize(m);
+    for (int i = 0; i < m; ++i) in.normals[i] = normals[sel.kept[i]];
+  }
+
+  EngineCallbacks local = callbacks;
+  std::unique_ptr<IndexMappingObserver<std::vector<int>>> mapped;
+  if (callbacks.observer) {
+    mapped =
+        std::make_unique<IndexMappingObserver<std::vector<int>>>(*callbacks.observer, sel.kept);
+    local.observer = mapped.get();
+  }
+  toCallerIndices(triangulate(std::move(in), p, local), sel.kept, r);
+  return r;
+}
+
+} // namespace
+
+PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points) {
+  PointSelection sel;
+  std::vector<int> order;
+  order.reserve(points.size());
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    if (finite(points[p]))
+      order.push_back(static_cast<int>(p));
+    else
+      ++sel.non_finite;
+  }
+  const auto before = [&points](int a, int b) {
+    const Eigen::Vector3d &u = points[a], &v = points[b];
+    if (u.x() != v.x()) return u.x() < v.x();
+    if (u.y() != v.y()) return u.y() < v.y();
+    if (u.z() != v.z()) return u.z() < v.z();
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), before);
+  sel.kept.reserve(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (i > 0 && points[order[i]] == points[order[i - 1]])
+      ++sel.duplicates; // the group's lowest index sorts first and is the one kept
+    else
+      sel.kept.push_back(order[i]);
+  }
+  std::sort(sel.kept.begin(), sel.kept.end());
+  return sel;
+}
+
+Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
+                         const EngineCallbacks& callbacks, const NeighbourSearch& search) {
+  try {
+    return run(points, normals, params, callbacks, search);
+  } catch (const std::bad_alloc&) {
+    Result r;
+    r.message = "out of memory for " + std::to_string(points.size()) + " points";
+    return r;
+  }
+}
+
+} // namespace pcl_ipd

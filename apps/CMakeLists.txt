@@ -2,14 +2,15 @@
 # bench.
 include(GNUInstallDirs)
 
-# pcl_io is needed here only; it pulls VTK, which needs the MPI look-up that
-# cmake/PclIpdDependencies.cmake already made.
-find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
+# The readers and writers are our own (cloud_reader.h, cli_support.h say why), so the
+# programs need no pcl_io; only the viewer's VTK display does.
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search)
 
-add_library(pcl_ipd_cli_support STATIC cli_support.cpp cli_options.cpp)
+add_library(pcl_ipd_cli_support STATIC
+  cli_support.cpp cli_options.cpp cloud_reader.cpp pcd_reader.cpp ply_reader.cpp)
 target_include_directories(pcl_ipd_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(pcl_ipd_cli_support SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
-target_link_libraries(pcl_ipd_cli_support PUBLIC pcl_ipd::pcl_ipd pcl_common PRIVATE pcl_io)
+target_link_libraries(pcl_ipd_cli_support PUBLIC pcl_ipd::pcl_ipd pcl_common)
 target_compile_options(pcl_ipd_cli_support PRIVATE ${PCL_IPD_WARNINGS})
 
 add_executable(pcl_ipd_reconstruct pcl_ipd_reconstruct.cpp)

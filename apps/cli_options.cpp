@@ -1,5 +1,7 @@
 #include "cli_options.h"
 
+#include <pcl_ipd/engine/triangulate.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -71,7 +73,6 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
                                const std::function<std::string()>& value, pcl_ipd::Parameters& p) {
   if (arg == "-k") {
     p.k_nearest = parseInt(given, value());
-    if (p.k_nearest < 3) throw UsageError{given + " must be at least 3"};
   } else if (arg == "-theta") {
     p.theta = parseDegrees(given, value(), 0, false, 90, true);
   } else if (arg == "-energy") {
@@ -92,13 +93,10 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
     p.max_surface_deviation = parseDegrees(given, value(), 0, true, 90, false);
   } else if (arg == "-retry") {
     p.retry_passes = parseInt(given, value());
-    if (p.retry_passes < 0) throw UsageError{given + " must not be negative"};
   } else if (arg == "-max_hole") {
     p.max_hole_edges = parseInt(given, value());
-    if (p.max_hole_edges < 0) throw UsageError{given + " must not be negative"};
   } else if (arg == "-min_tunnel") {
     p.min_tunnel_edges = parseInt(given, value());
-    if (p.min_tunnel_edges < 3) throw UsageError{given + " must be at least 3"};
   } else if (arg == "-up") {
     p.up = parseVector(given, value());
   } else if (arg == "-no_normals") {
@@ -106,6 +104,9 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
   } else {
     return false;
   }
+  // The engine's own check, so that the programs accept exactly what the library does.
+  if (const std::string bad = pcl_ipd::validateParameters(p); !bad.empty())
+    throw UsageError{given + ": " + bad};
   return true;
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <new>
 #include <string>
 
 namespace pcl_ipd_cli {
@@ -36,7 +37,7 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
 std::string reconstructionOptionsHelp();
 
 /// The main() both programs share: -h anywhere prints the usage (exit 0), no argument or a
-/// UsageError exits 2, any other exception (PCL readers, bad_alloc on huge clouds) exits 1.
+/// UsageError exits 2, any other exception (out of memory on a huge cloud) exits 1.
 template <class Options>
 int runProgram(int argc, char** argv, void (*usage)(std::FILE*, const char*),
                Options (*parse)(int, char**), int (*run)(const Options&)) {
@@ -57,6 +58,10 @@ int runProgram(int argc, char** argv, void (*usage)(std::FILE*, const char*),
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s\n", e.message.c_str());
     return 2;
+  } catch (const std::bad_alloc&) {
+    // The readers bound memory by the file's size; this is a cloud too large for the machine.
+    std::fprintf(stderr, "Error: not enough memory for this cloud\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "Error: %s\n", e.what());
     return 1;

@@ -1,8 +1,6 @@
 #include "cli_support.h"
 
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/PolygonMesh.h>
+#include "cloud_reader.h"
 
 #include <algorithm>
 #include <cctype>
@@ -23,28 +21,6 @@ std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
-}
-
-std::size_t typeSize(std::uint8_t type) {
-  switch (type) {
-  case Field::BOOL:
-  case Field::INT8:
-  case Field::UINT8:
-    return 1;
-  case Field::INT16:
-  case Field::UINT16:
-    return 2;
-  case Field::INT32:
-  case Field::UINT32:
-  case Field::FLOAT32:
-    return 4;
-  case Field::INT64:
-  case Field::UINT64:
-  case Field::FLOAT64:
-    return 8;
-  default:
-    return 0;
-  }
 }
 
 template <typename T> T load(const std::uint8_t* p) {
@@ -106,7 +82,7 @@ std::string checkLayout(const pcl::PCLPointCloud2& cloud) {
       cloud.data.size() < row_step * cloud.height)
     return "point cloud data is smaller than its width, height and point step claim";
   for (const auto& f : cloud.fields) {
-    const std::size_t size = typeSize(f.datatype);
+    const std::size_t size = reader_detail::datatypeSize(f.datatype);
     if (size == 0) return "field '" + f.name + "' has an unknown data type";
     if (f.offset + size * std::max<std::uint32_t>(f.count, 1) > cloud.point_step)
       return "field '" + f.name + "' reaches past the end of the point";
@@ -267,7 +243,7 @@ void appendBinary(std::string& s, const std::uint8_t* p, std::uint8_t type) {
     const double v = readValue(p, type);
     s.append(reinterpret_cast<const char*>(&v), sizeof v);
   } else {
-    s.append(reinterpret_cast<const char*>(p), typeSize(type));
+    s.append(reinterpret_cast<const char*>(p), reader_detail::datatypeSize(type));
   }
 }
 
@@ -330,7 +306,7 @@ std::string savePLY(const std::string& path, const pcl::PCLPointCloud2& cloud,
         continue;
       }
       const std::uint32_t count = fieldCount(f);
-      const std::size_t size = typeSize(f.datatype);
+      const std::size_t size = reader_detail::datatypeSize(f.datatype);
       if (count > 1) {
         sep();
         if (binary)
@@ -501,7 +477,7 @@ std::string saveVTK(const std::string& path, const pcl::PCLPointCloud2& cloud,
     for (const int f : others) {
       const Field& field = fields[f];
       const std::uint32_t count = fieldCount(field);
-      const std::size_t size = typeSize(field.datatype);
+      const std::size_t size = reader_detail::datatypeSize(field.datatype);
       s += field.name + ' ';
       appendInt(s, count);
       s += ' ';
@@ -623,25 +599,17 @@ const char* formatName(FileFormat format) {
   }
 }
 
-std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud, LoadInfo* info) {
+std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud, LoadInfo* info,
+                      const std::atomic<bool>* cancel) {
   const FileFormat format = formatFromPath(path);
   if (info) *info = LoadInfo{format, 0};
   if (format != FileFormat::PCD && format != FileFormat::PLY)
     return "'" + path + "': unsupported input format (expected .pcd or .ply)";
-  {
-    // PCL's readers say little more than "could not open", so ask the OS first.
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) return "cannot read '" + path + "': " + std::strerror(errno);
-  }
-  if (format == FileFormat::PCD) {
-    if (pcl::io::loadPCDFile(path, cloud) < 0) return "'" + path + "' is not a readable PCD file";
-  } else {
-    // Reading into a mesh handles face elements; the cloud reader warns about each of them.
-    pcl::PolygonMesh mesh;
-    if (pcl::io::loadPLYFile(path, mesh) < 0) return "'" + path + "' is not a readable PLY file";
-    cloud = std::move(mesh.cloud);
-    if (info) info->faces = mesh.polygons.size();
-  }
+  std::size_t faces = 0;
+  const std::string problem = format == FileFormat::PCD ? readPCD(path, cloud, cancel)
+                                                        : readPLY(path, cloud, &faces, cancel);
+  if (!problem.empty()) return problem;
+  if (info) info->faces = faces;
   const std::string layout_error = checkLayout(cloud);
   if (!layout_error.empty()) return "'" + path + "': " + layout_error;
   return {};
@@ -696,6 +664,36 @@ void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
     q.normal_z = static_cast<float>(readValue(p + f[layout.nz].offset, f[layout.nz].datatype));
     q.curvature = 0.0f;
   }
+}
+
+void toPoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+              std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>* normals) {
+  const auto& f = cloud.fields;
+  const std::size_t n = pointCount(cloud);
+  const auto vec = [&f](const std::uint8_t* p, int x, int y, int z) {
+    return Eigen::Vector3d(readValue(p + f[x].offset, f[x].datatype),
+                           readValue(p + f[y].offset, f[y].datatype),
+                           readValue(p + f[z].offset, f[z].datatype));
+  };
+  points.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    points[i] = vec(pointData(cloud, i), layout.x, layout.y, layout.z);
+  if (!normals) return;
+  normals->clear();
+  if (!layout.hasNormals()) return;
+  normals->resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    (*normals)[i] = vec(pointData(cloud, i), layout.nx, layout.ny, layout.nz);
+}
+
+bool hasDoubleCoordinates(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout) {
+  for (const int i : {layout.x, layout.y, layout.z}) {
+    const auto t = cloud.fields[i].datatype;
+    if (t == Field::FLOAT64 || t == Field::INT32 || t == Field::UINT32 || t == Field::INT64 ||
+        t == Field::UINT64)
+      return true;
+  }
+  return false;
 }
 
 std::string saveMesh(const std::string& path, FileFormat format, const pcl::PCLPointCloud2& cloud,

@@ -2,15 +2,22 @@
 /// \file cli_support.h
 /// \brief Loading, conversion and mesh writing shared by pcl_ipd_reconstruct and pcl_ipd_bench.
 ///
-/// The writers are our own rather than pcl::io's: PCL 1.13's savePLYFile(PolygonMesh) silently
-/// drops every field it does not know (intensity, confidence, ...), and its saveVTKFile /
-/// saveOBJFile report success even when the file cannot be opened.
+/// The readers and writers are our own rather than pcl::io's. PCL 1.13's loadPCDFile and
+/// loadPLYFile crash, hang or abort on damaged or hostile files (an empty or truncated .pcd
+/// segfaults, a directory named x.pcd hangs, `element vertex 4294967296` trips an assertion,
+/// lying header counts throw std::bad_alloc or allocate gigabytes), so loadCloud() uses the
+/// bounds-checked readers of cloud_reader.h, which give PCL's layout on valid files. PCL 1.13's
+/// savePLYFile(PolygonMesh) silently drops every field it does not know (intensity, confidence,
+/// ...), and its saveVTKFile / saveOBJFile report success even when the file cannot be opened.
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/Vertices.h>
 
+#include <Eigen/Core>
+
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -31,9 +38,10 @@ struct LoadInfo {
 };
 
 /// \brief Reads a PCD or PLY file (a PLY mesh is read for its vertices) with all its fields.
-/// \return an empty string on success, else a message saying what went wrong.
-std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud,
-                      LoadInfo* info = nullptr);
+/// \param[in] cancel if non-null and set (e.g. by a SIGINT handler), reading stops early.
+/// \return an empty string on success, else a one-line message saying what went wrong.
+std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud, LoadInfo* info = nullptr,
+                      const std::atomic<bool>* cancel = nullptr);
 
 /// \brief Indices into cloud.fields of the coordinates and normals, -1 when absent.
 struct FieldLayout {
@@ -54,6 +62,14 @@ void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
 /// \brief As above; requires layout.hasNormals() as well.
 void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
                   pcl::PointCloud<pcl::PointNormal>& out);
+
+/// \brief Positions (and, if asked and present, normals) in double precision, exactly as the
+/// file holds them: what pcl_ipd_reconstruct meshes and writes back. Requires layout.hasXYZ().
+void toPoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+              std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>* normals);
+
+/// \brief Whether a coordinate field holds values a float cannot (doubles, 32/64-bit integers).
+bool hasDoubleCoordinates(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout);
 
 template <typename PointT> std::size_t countFinite(const pcl::PointCloud<PointT>& cloud) {
   std::size_t n = 0;

@@ -1,11 +1,10 @@
 /// \file pcl_ipd_reconstruct.cpp
-/// \brief Command-line triangulation of a PCD or PLY point cloud with pcl::ImprovedIPD.
+/// \brief Command-line triangulation of a PCD or PLY point cloud by the improved IPD engine.
 
 #include "cli_options.h"
 #include "cli_support.h"
 
-#include <pcl_ipd/engine/triangulate.h>
-#include <pcl_ipd/improved_ipd.h>
+#include <pcl_ipd/engine/reconstruct.h>
 
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
@@ -37,26 +36,36 @@ using pcl::console::print_warn;
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
-constexpr int kExitInterrupted = 130; // 128 + SIGINT, what shells report for Ctrl-C
 
 constexpr double kDegree = M_PI / 180.0;
 
 // Set from the signal handler, so it must be lock-free to be async-signal-safe.
 std::atomic<bool> g_interrupted{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "SIGINT flag must be lock-free");
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free, "interrupt flag must be lock-free");
+static_assert(std::atomic<int>::is_always_lock_free, "signal number must be lock-free");
 
-void onInterrupt(int) {
+void onInterrupt(int sig) {
+  g_signal.store(sig);
   g_interrupted.store(true);
 }
 
-/// First Ctrl-C asks the run to stop (the partial mesh is written); SA_RESETHAND makes a second
-/// one kill the program the usual way, should writing take too long.
+/// The first SIGINT or SIGTERM asks the run to stop at whatever stage it is, reading included
+/// (a partial mesh is written once triangulation has started); SA_RESETHAND makes a second one
+/// end the program at once, the usual way.
 void installInterruptHandler() {
   struct sigaction action {};
   action.sa_handler = onInterrupt;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+/// 128 + the signal, as shells report it: 130 for Ctrl-C, 143 for SIGTERM.
+int interruptedExitCode() {
+  const int sig = g_signal.load();
+  return 128 + (sig > 0 ? sig : SIGINT);
 }
 
 const char* energyName(pcl_ipd::EnergyMode mode) {
@@ -91,7 +100,8 @@ void printUsage(std::FILE* out, const char* program) {
                "  -h, --help            print this help and exit\n"
                "\n"
                "Exit status: 0 done, 1 input/output error, 2 bad arguments,\n"
-               "130 interrupted by Ctrl-C (the partial mesh is still written).\n",
+               "130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM, at any stage (a partial mesh\n"
+               "is written once triangulation has started; a second signal ends at once).\n",
                program, pcl_ipd_cli::reconstructionOptionsHelp().c_str());
 }
 
@@ -221,31 +231,37 @@ struct Outcome {
   bool cancelled = false;
 };
 
-template <typename PointT>
-Outcome reconstruct(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
-                    const pcl_ipd::Parameters& params, ProgressBar& bar) {
-  pcl::ImprovedIPD<PointT> ipd;
-  ipd.setParameters(params);
-  ipd.setInputCloud(cloud);
-  ipd.setProgressCallback([&bar](const pcl_ipd::Progress& p) { return bar.update(p); });
-
+// The engine itself, not pcl::ImprovedIPD<PointT>: PCL's point types hold floats, and a cloud
+// stored in doubles (georeferenced LiDAR at UTM offsets) must be meshed on the coordinates that
+// are written back, or the written mesh is not the one that was checked.
+Outcome reconstruct(const std::vector<Eigen::Vector3d>& points,
+                    const std::vector<Eigen::Vector3d>& normals, const pcl_ipd::Parameters& params,
+                    ProgressBar& bar) {
+  pcl_ipd::EngineCallbacks callbacks;
+  callbacks.progress = [&bar](const pcl_ipd::Progress& p) { return bar.update(p); };
   Outcome out;
-  ipd.reconstruct(out.polygons);
+  out.summary = pcl_ipd::reconstructPoints(points, normals, params, callbacks);
   bar.finish();
+  for (const auto& w : out.summary.warnings) print_warn("Warning: %s\n", w.c_str());
 
-  out.summary = ipd.getRunSummary();
-  out.summary.triangles.clear(); // not kept by the class anyway; the polygons are ours
-  out.cancelled = ipd.wasCancelled();
-  out.components = ipd.getNumberOfComponents();
-  out.loops = ipd.getBoundaryLoops().size();
-  for (const int state : ipd.getPointStates()) {
-    const auto s = static_cast<pcl_ipd::PointState>(state);
-    if (s != pcl_ipd::PointState::None) ++out.usable;
+  auto& s = out.summary;
+  out.polygons.resize(s.triangles.size());
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    out.polygons[t].vertices.assign(s.triangles[t].begin(), s.triangles[t].end());
+  out.cancelled = s.cancelled;
+  out.components = s.components;
+  out.loops = s.boundary_loops.size();
+  for (const pcl_ipd::PointState state : s.states) {
+    if (state != pcl_ipd::PointState::None) ++out.usable;
     // Front only occurs in cancelled runs; those points carry triangles too.
-    if (s == pcl_ipd::PointState::Boundary || s == pcl_ipd::PointState::Fixed ||
-        s == pcl_ipd::PointState::Front)
+    if (state == pcl_ipd::PointState::Boundary || state == pcl_ipd::PointState::Fixed ||
+        state == pcl_ipd::PointState::Front)
       ++out.used;
   }
+  s.triangles = {};
+  s.states = {};
+  s.part_ids = {};
+  s.boundary_loops = {};
   return out;
 }
 
@@ -297,8 +313,8 @@ struct Report {
   std::size_t input_faces = 0;
   std::string output;
   std::string output_format;
-  std::string point_type;
-  std::string normals; ///< "none", "used" or "ignored"
+  std::string precision; ///< "double" or "float": the coordinates meshed and written
+  std::string normals;   ///< "none", "used" or "ignored"
   std::size_t points_total = 0;
   std::size_t points_finite = 0;
   std::vector<std::string> dropped_fields;
@@ -355,7 +371,7 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) 
   add("input_faces", count(r.input_faces));
   add("output", jsonString(r.output));
   add("output_format", jsonString(r.output_format));
-  add("point_type", jsonString(r.point_type));
+  add("precision", jsonString(r.precision));
   add("normals", jsonString(r.normals));
   add("parameters", params);
   add("points_total", count(r.points_total));
@@ -390,7 +406,8 @@ void printText(const Report& r, const Outcome& o) {
   }
   std::printf("Points:          %zu total, %zu finite, %zu usable\n", r.points_total,
               r.points_finite, o.usable);
-  std::printf("Normals:         %s (%s)\n", r.normals.c_str(), r.point_type.c_str());
+  std::printf("Coordinates:     %s\n", r.precision.c_str());
+  std::printf("Normals:         %s\n", r.normals.c_str());
   std::printf("Triangles:       %zu\n", o.polygons.size());
   std::printf("Points used:     %zu (%.2f %% of usable)\n", o.used,
               o.usable ? 100.0 * o.used / o.usable : 0.0);
@@ -448,10 +465,12 @@ int run(const Options& o) {
   if (text) print_info("Reading %s ... ", o.input.c_str());
   pcl::PCLPointCloud2 cloud;
   pcl_ipd_cli::LoadInfo info;
-  if (const std::string problem = pcl_ipd_cli::loadCloud(o.input, cloud, &info); !problem.empty()) {
+  installInterruptHandler();
+  if (const std::string problem = pcl_ipd_cli::loadCloud(o.input, cloud, &info, &g_interrupted);
+      !problem.empty()) {
     if (text) print_info("\n");
     print_error("%s\n", problem.c_str());
-    return kExitFailure;
+    return g_interrupted.load() ? interruptedExitCode() : kExitFailure;
   }
   r.input_format = pcl_ipd_cli::formatName(info.format);
   r.input_faces = info.faces;
@@ -469,22 +488,14 @@ int run(const Options& o) {
     return kExitFailure;
   }
 
-  // With normals the library can orient seeds by them; PointNormal carries them there.
-  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz;
-  pcl::PointCloud<pcl::PointNormal>::Ptr with_normals;
-  if (layout.hasNormals()) {
-    with_normals.reset(new pcl::PointCloud<pcl::PointNormal>);
-    pcl_ipd_cli::toPointCloud(cloud, layout, *with_normals);
-    r.points_finite = pcl_ipd_cli::countFinite(*with_normals);
-    r.point_type = "PointNormal";
-    r.normals = o.params.use_input_normals ? "used" : "ignored";
-  } else {
-    xyz.reset(new pcl::PointCloud<pcl::PointXYZ>);
-    pcl_ipd_cli::toPointCloud(cloud, layout, *xyz);
-    r.points_finite = pcl_ipd_cli::countFinite(*xyz);
-    r.point_type = "PointXYZ";
-    r.normals = "none";
-  }
+  // With normals the engine can orient seeds by them.
+  std::vector<Eigen::Vector3d> points, normals;
+  const bool use_normals = layout.hasNormals() && o.params.use_input_normals;
+  pcl_ipd_cli::toPoints(cloud, layout, points, use_normals ? &normals : nullptr);
+  r.points_finite = static_cast<std::size_t>(
+      std::count_if(points.begin(), points.end(), [](const auto& p) { return p.allFinite(); }));
+  r.precision = pcl_ipd_cli::hasDoubleCoordinates(cloud, layout) ? "double" : "float";
+  r.normals = !layout.hasNormals() ? "none" : use_normals ? "used" : "ignored";
   r.load_seconds = timer.toc() / 1000.0;
   if (text) {
     print_info("[done, ");
@@ -501,18 +512,16 @@ int run(const Options& o) {
   // --- reconstruct
   const bool draw = !o.quiet && (o.force_progress || isatty(STDERR_FILENO));
   ProgressBar bar(draw);
-  installInterruptHandler();
-  if (text) print_info("Triangulating with ImprovedIPD<%s> ...\n", r.point_type.c_str());
-  Outcome outcome = with_normals ? reconstruct<pcl::PointNormal>(with_normals, o.params, bar)
-                                 : reconstruct<pcl::PointXYZ>(xyz, o.params, bar);
-  xyz.reset();
-  with_normals.reset();
+  if (text) print_info("Triangulating (%s coordinates) ...\n", r.precision.c_str());
+  Outcome outcome = reconstruct(points, normals, o.params, bar);
+  points = {};
+  normals = {};
   r.interrupted = g_interrupted.load();
   const bool cancelled = outcome.cancelled || r.interrupted;
   if (!outcome.summary.ok && !cancelled) {
-    print_error("Reconstruction failed: %s\n", outcome.summary.message.empty()
-                                                   ? "no reason given"
-                                                   : outcome.summary.message.c_str());
+    print_error("'%s': reconstruction failed: %s\n", o.input.c_str(),
+                outcome.summary.message.empty() ? "no reason given"
+                                                : outcome.summary.message.c_str());
     return kExitFailure;
   }
   if (cancelled)
@@ -543,7 +552,7 @@ int run(const Options& o) {
   else
     printText(r, outcome);
   std::fflush(stdout);
-  return cancelled ? kExitInterrupted : kExitOk;
+  return cancelled ? interruptedExitCode() : kExitOk;
 }
 
 } // namespace

@@ -6,6 +6,7 @@
 /// So no thread ever touches VTK but the one that owns it, and the growth costs its usual time.
 
 #include "cli_support.h"
+#include "cloud_reader.h"
 #include "viewer_display.h"
 #include "viewer_events.h"
 #include "viewer_options.h"
@@ -15,8 +16,6 @@
 
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/PolygonMesh.h>
 
 #include <algorithm>
 #include <chrono>
@@ -67,13 +66,13 @@ std::string load(const Options& o, Input& in) {
   for (const auto& p : in.xyz->points) in.positions.push_back({{p.x, p.y, p.z}});
 
   if (info.faces > 0 && !o.grow) {
-    // cli_support keeps only the face count; read the faces themselves.
-    pcl::PolygonMesh mesh;
-    if (pcl::io::loadPLYFile(o.input, mesh) < 0)
-      return "'" + o.input + "' is not a readable PLY mesh";
-    in.faces.reserve(mesh.polygons.size());
-    for (const auto& poly : mesh.polygons)
-      in.faces.emplace_back(poly.vertices.begin(), poly.vertices.end());
+    // loadCloud keeps only the face count; read the faces themselves.
+    pcl::PCLPointCloud2 again;
+    std::vector<std::vector<std::uint32_t>> faces;
+    if (std::string problem = pcl_ipd_cli::readPLYMesh(o.input, again, faces); !problem.empty())
+      return problem;
+    in.faces.reserve(faces.size());
+    for (const auto& face : faces) in.faces.emplace_back(face.begin(), face.end());
   } else if (layout.hasNormals()) {
     in.with_normals.reset(new pcl::PointCloud<pcl::PointNormal>);
     pcl_ipd_cli::toPointCloud(cloud, layout, *in.with_normals);

@@ -34,6 +34,11 @@ if(OpenMP_CXX_FOUND)
   # To run the library once on one thread and compare.
   target_link_libraries(test_datasets PRIVATE OpenMP::OpenMP_CXX)
 endif()
+# Our PCD/PLY readers, compared with PCL's on valid files.
+if(TARGET pcl_ipd_cli_support)
+  pcl_ipd_add_test(test_cloud_reader test_cloud_reader.cpp)
+  target_link_libraries(test_cloud_reader PRIVATE pcl_ipd_cli_support pcl_io)
+endif()
 
 # Another project finds the installed package with CMAKE_PREFIX_PATH only.
 add_test(NAME install_and_find_package
@@ -58,4 +63,9 @@ endif()
 # The growth viewer, headless (its own Xvfb) and under xvfb-run.
 if(TARGET pcl_ipd_viewer)
   add_subdirectory(viewer)
+endif()
+
+# The adversarial campaign against pcl_ipd_reconstruct (generator and runner in fuzz/).
+if(TARGET pcl_ipd_reconstruct)
+  add_subdirectory(fuzz)
 endif()

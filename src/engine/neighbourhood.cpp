@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace pcl_ipd {
 namespace detail {
@@ -281,8 +282,10 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   const double magnitude =
       out.centre.cwiseAbs().maxCoeff() + medianDistance(pts, out.usable, out.centre);
   if (out.spacing <= kRoundingSpacings * std::numeric_limits<double>::epsilon() * magnitude) {
-    message = "the points coincide to within the rounding of their coordinates (spacing " +
-              std::to_string(out.spacing) + " at magnitude " + std::to_string(magnitude) + ")";
+    std::ostringstream why;
+    why << "the points coincide to within the rounding of their coordinates (spacing "
+        << out.spacing << " at magnitude " << magnitude << ")";
+    message = why.str();
     return false;
   }
   const double scale = 1.0 / out.spacing;

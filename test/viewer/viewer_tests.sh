@@ -133,7 +133,7 @@ empty_cloud)
   printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\n1 2 3\n' >one.pcd
   expect_exit 1 "(fewer than three|at least 3)" "$viewer" one.pcd --offscreen --screenshot x.png
   echo "not a ply" >bad.ply
-  expect_exit 1 "not a readable PLY" "$viewer" bad.ply --offscreen --screenshot x.png
+  expect_exit 1 "not a PLY file" "$viewer" bad.ply --offscreen --screenshot x.png
   ;;
 
 no_display)

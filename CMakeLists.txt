@@ -17,6 +17,11 @@ if(PCL_IPD_SANITIZE OR PCL_IPD_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting malloc's alignment under ASan (its own aligned allocator then stores an
+  # offset before each block), but PCL's libraries were built without ASan and allocate the
+  # plain way: a block PCL allocated and our code frees (a GP3 object's members, say) would be
+  # freed at the wrong address. Same allocator as the libraries we link, as without ASan.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(PCL_IPD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

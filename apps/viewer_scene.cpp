@@ -37,6 +37,16 @@ using namespace vtk_parts;
 struct Scene::Impl {
   Impl(const std::vector<std::array<float, 3>>& p, const Recording& r, const SceneOptions& o)
       : pos(p), rec(r), opt(o) {}
+  ~Impl() {
+    // The window, its interactor and the interactor's style hold references to each other once
+    // PCLVisualizer has linked them: left linked, the cycle (and the whole pipeline it reaches)
+    // is never freed.
+    if (vtkRenderWindowInteractor* iren = win->GetInteractor()) {
+      iren->SetInteractorStyle(nullptr);
+      iren->SetRenderWindow(nullptr);
+    }
+    win->SetInteractor(nullptr);
+  }
 
   const std::vector<std::array<float, 3>>& pos;
   const Recording& rec;

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev python3        # tests (python3: the CLI and viewer checks)
   libbenchmark-dev            # bench/micro: Google Benchmark microbenchmarks and their smoke test
   xvfb xauth                  # pcl_ipd_viewer without a display (--offscreen) and its tests
+  clang libclang-rt-14-dev    # the libFuzzer targets (scripts/fuzz.sh)
   colcon python3-colcon-cmake python3-colcon-ros python3-colcon-recursive-crawl  # ROS-style
   python3-colcon-package-information python3-colcon-test-result python3-catkin-pkg  # build
   "$@"

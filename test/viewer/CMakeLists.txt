@@ -38,3 +38,17 @@ foreach(case help screenshot frames until mesh_file xvfb_run missing_file empty_
             ${CMAKE_CURRENT_BINARY_DIR}/work_${case})
   set_tests_properties(viewer_${case} PROPERTIES TIMEOUT 60)
 endforeach()
+
+if(PCL_IPD_SANITIZE)
+  # Mesa dlcloses its driver at exit, and the driver's globals point to blocks it never frees:
+  # once it is unmapped LeakSanitizer sees them unreferenced, and names them after whatever
+  # library lies next in memory (ours), so no suppression could target them. Loading the driver
+  # up front keeps it mapped to the end; nothing is then reported, and no check is relaxed.
+  find_file(PCL_IPD_GL_DRIVER swrast_dri.so PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/dri
+            /usr/lib/dri NO_DEFAULT_PATH)
+  if(PCL_IPD_GL_DRIVER)
+    foreach(case screenshot frames until mesh_file xvfb_run)
+      set_property(TEST viewer_${case} APPEND PROPERTY ENVIRONMENT "LD_PRELOAD=${PCL_IPD_GL_DRIVER}")
+    endforeach()
+  endif()
+endif()

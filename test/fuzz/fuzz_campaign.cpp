@@ -4,7 +4,10 @@
 // exits non-zero if any case broke a rule.
 //
 // Usage: fuzz_campaign <pcl_ipd_reconstruct> <scratch dir> <test data dir> [seed]
-//        [seconds per case]
+//        [seconds per case] [memory limit per case, MiB; 0: none]
+// The memory limit (RLIMIT_DATA) makes "memory is bounded by what the file holds" a hard
+// check: a reader that believed a lying header would die of it here. Sanitized builds reserve
+// terabytes of shadow memory and are run without it.
 
 #include "fuzz_cases.h"
 
@@ -23,6 +26,7 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,13 +51,17 @@ std::string readFile(const std::string& path) {
 }
 
 Outcome runCase(const std::string& program, const pcl_ipd_fuzz::Case& c, const std::string& out,
-                const std::string& log, double limit) {
+                const std::string& log, double limit, std::uint64_t memory_mib) {
   std::vector<std::string> argv = {program, c.input, out, "-q"};
   argv.insert(argv.end(), c.args.begin(), c.args.end());
   const auto start = Clock::now();
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
+    if (memory_mib > 0) {
+      const rlimit cap{memory_mib << 20, memory_mib << 20};
+      setrlimit(RLIMIT_DATA, &cap);
+    }
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     dup2(fd, STDERR_FILENO);
     const int null = open("/dev/null", O_WRONLY);
@@ -121,6 +129,7 @@ int main(int argc, char** argv) {
   const std::string dir = argv[2];
   const std::uint64_t seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
   const double limit = argc > 5 ? std::strtod(argv[5], nullptr) : 60.0;
+  const std::uint64_t memory_mib = argc > 6 ? std::strtoull(argv[6], nullptr, 10) : 0;
   std::filesystem::remove_all(dir);
   const std::vector<pcl_ipd_fuzz::Case> cases = pcl_ipd_fuzz::makeCases(dir + "/in", argv[3], seed);
   std::filesystem::create_directories(dir + "/out");
@@ -133,7 +142,7 @@ int main(int argc, char** argv) {
     const std::string out = dir + "/out/" + c.name + ".ply";
     const std::string log = dir + "/out/" + c.name + ".log";
     std::filesystem::remove(out);
-    const Outcome o = runCase(program, c, out, log, limit);
+    const Outcome o = runCase(program, c, out, log, limit, memory_mib);
     const std::string err = readFile(log);
     std::string verdict;
     if (o.timed_out) {

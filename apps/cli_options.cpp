@@ -115,7 +115,7 @@ std::string reconstructionOptionsHelp() {
   char text[2048];
   std::snprintf(
       text, sizeof(text),
-      "  -k <int>              nearest neighbours per point, >= 3 (default: %d)\n"
+      "  -k <int>              nearest neighbours per point, in [3, %d] (default: %d)\n"
       "  -theta <deg>          opening angle of influence faces F2/F3, in [0, 90) (default: %g)\n"
       "  -energy literal|half  candidate ranking: eq. (8) or its half-angle variant"
       " (default: %s)\n"
@@ -127,18 +127,20 @@ std::string reconstructionOptionsHelp() {
       "                        (default: %g)\n"
       "  -surface_dev <deg>    largest angle between a triangle and the plane fitted to its\n"
       "                        vertices' neighbours, in (0, 90], 90: off (default: %g)\n"
-      "  -retry <int>          retry passes over boundary edges, >= 0 (default: %d)\n"
-      "  -max_hole <edges>     close boundary loops of at most this many edges, 0: none"
-      " (default: %d)\n"
+      "  -retry <int>          retry passes over boundary edges, in [0, %d] (default: %d)\n"
+      "  -max_hole <edges>     close boundary loops of at most this many edges, in [0, %d],"
+      " 0: none\n"
+      "                        (default: %d)\n"
       "  -min_tunnel <edges>   handles only between loops of at least this many edges that run\n"
       "                        round a tunnel, >= 3 (default: %d)\n"
       "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
       "  -no_normals           ignore input normals when orienting seed triangles"
       " (default: use them)\n",
-      d.k_nearest, d.theta / kDegree, d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half",
-      d.min_triangle_angle / kDegree, d.max_normal_deviation / kDegree,
-      d.preferred_max_fold / kDegree, d.max_surface_deviation / kDegree, d.retry_passes,
-      d.max_hole_edges, d.min_tunnel_edges, d.up.x(), d.up.y(), d.up.z());
+      pcl_ipd::kMaxKNearest, d.k_nearest, d.theta / kDegree,
+      d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half", d.min_triangle_angle / kDegree,
+      d.max_normal_deviation / kDegree, d.preferred_max_fold / kDegree,
+      d.max_surface_deviation / kDegree, pcl_ipd::kMaxRetryPasses, d.retry_passes,
+      pcl_ipd::kMaxHoleEdges, d.max_hole_edges, d.min_tunnel_edges, d.up.x(), d.up.y(), d.up.z());
   return text;
 }
 

@@ -529,8 +529,9 @@ std::string saveOBJ(const std::string& path, const pcl::PCLPointCloud2& cloud,
     s += 'v';
     for (const int f : {layout.x, layout.y, layout.z}) {
       s += ' ';
+      // Short form for floats only: integer and double coordinates keep every digit.
       appendDouble(s, readValue(p + fields[f].offset, fields[f].datatype),
-                   fields[f].datatype != Field::FLOAT64);
+                   fields[f].datatype == Field::FLOAT32);
     }
     if (colour >= 0) {
       // "v x y z r g b" with colours in [0, 1]: the extension MeshLab and Blender read.

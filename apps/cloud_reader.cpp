@@ -79,9 +79,9 @@ template <typename T> bool parseInteger(std::string_view s, T& v) {
   // Some writers print integer properties as "255.000000".
   double d = 0;
   if (!parseFloat(s, d) || !std::isfinite(d) || d != std::floor(d)) return false;
-  if (d < static_cast<double>(std::numeric_limits<T>::min()) ||
-      d > static_cast<double>(std::numeric_limits<T>::max()))
-    return false;
+  // T's max may round up as a double (2^63 for int64): the bound is exclusive, 2 * (max/2 + 1).
+  const double above = 2.0 * static_cast<double>(std::numeric_limits<T>::max() / 2 + 1);
+  if (d < static_cast<double>(std::numeric_limits<T>::min()) || d >= above) return false;
   v = static_cast<T>(d);
   return true;
 }

@@ -2,13 +2,13 @@
 /// \file cloud_reader.h
 /// \brief PCD and PLY readers for files we do not trust.
 ///
-/// PCL 1.13's own readers crash, hang or abort on damaged or hostile input: an empty or
-/// truncated .pcd segfaults in pcl::PCDReader::read (PCL issue #5854), a directory named x.pcd
-/// makes its header reader spin forever, `element vertex 4294967296` trips an assertion, and
-/// header counts such as 4294967295 throw std::bad_alloc or allocate gigabytes for a file of a
-/// few kilobytes. These readers validate every header count against the size of the file before
-/// allocating anything, so their memory use is bounded by what the file really holds, and they
-/// report every problem as a message instead.
+/// PCL 1.13's own readers crash, hang or abort on damaged or hostile input: an empty
+/// (PCL issue #5854), truncated or garbage .pcd segfaults in pcl::PCDReader::read, a directory
+/// named x.pcd makes its header reader spin forever, `element vertex 4294967296` trips an
+/// assertion, and header counts such as 4294967295 throw std::bad_alloc or allocate gigabytes for a
+/// file of a few kilobytes. These readers validate every header count against the size of the file
+/// before allocating anything, so their memory use is bounded by what the file really holds, and
+/// they report every problem as a message instead.
 ///
 /// On valid files they produce what pcl::io::loadPCDFile / loadPLYFile produce (the same fields,
 /// offsets, point step, width, height and data bytes), so code written against PCL's layout

@@ -45,19 +45,26 @@ std::atomic<int> g_signal{0};
 static_assert(std::atomic<bool>::is_always_lock_free, "interrupt flag must be lock-free");
 static_assert(std::atomic<int>::is_always_lock_free, "signal number must be lock-free");
 
+/// The first SIGINT or SIGTERM asks the run to stop at whatever stage it is, reading included
+/// (a partial mesh is written once triangulation has started). Both signals then get their
+/// default action back (sigaction is async-signal-safe), so a second one of either kind ends
+/// the program at once, the usual way.
 void onInterrupt(int sig) {
   g_signal.store(sig);
   g_interrupted.store(true);
+  struct sigaction fallback {};
+  fallback.sa_handler = SIG_DFL;
+  sigemptyset(&fallback.sa_mask);
+  sigaction(SIGINT, &fallback, nullptr);
+  sigaction(SIGTERM, &fallback, nullptr);
 }
 
-/// The first SIGINT or SIGTERM asks the run to stop at whatever stage it is, reading included
-/// (a partial mesh is written once triangulation has started); SA_RESETHAND makes a second one
-/// end the program at once, the usual way.
 void installInterruptHandler() {
   struct sigaction action {};
   action.sa_handler = onInterrupt;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
+  sigaddset(&action.sa_mask, SIGINT); // one handler at a time: the first signal's number wins
+  sigaddset(&action.sa_mask, SIGTERM);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }
@@ -148,9 +155,6 @@ Options parseArguments(int argc, char** argv) {
       pcl_ipd_cli::formatFromPath(o.output) == FileFormat::PCD)
     throw UsageError{"output '" + o.output + "' must end in .ply, .obj or .vtk"};
 
-  // Whatever else the library insists on, with its own wording.
-  const std::string problem = pcl_ipd::validateParameters(o.params);
-  if (!problem.empty()) throw UsageError{problem};
   return o;
 }
 
@@ -552,7 +556,8 @@ int run(const Options& o) {
   else
     printText(r, outcome);
   std::fflush(stdout);
-  return cancelled ? interruptedExitCode() : kExitOk;
+  // A signal that came while writing leaves the file complete, but the caller asked to stop.
+  return cancelled || g_interrupted.load() ? interruptedExitCode() : kExitOk;
 }
 
 } // namespace

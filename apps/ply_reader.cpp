@@ -417,7 +417,7 @@ std::string readRangeGrid(Values& values, const Element& e, std::uint64_t vertic
       const double index = asDouble(v, p.type);
       if (!(index >= 0 && index < static_cast<double>(vertices)))
         return problem(path, "range_grid cell " + std::to_string(i) + " refers to vertex " +
-                                 std::to_string(static_cast<long long>(index)) + " of " +
+                                 printable(std::to_string(index)) + " of " +
                                  std::to_string(vertices));
       cells[i] = static_cast<std::uint32_t>(index);
     }
@@ -448,7 +448,7 @@ std::string readFaces(Values& values, const Element& e, std::uint64_t vertices,
         const double index = asDouble(v, p.type);
         if (!(index >= 0 && index < static_cast<double>(vertices)))
           return problem(path, "face " + std::to_string(i) + " refers to vertex " +
-                                   std::to_string(static_cast<long long>(index)) + " of " +
+                                   printable(std::to_string(index)) + " of " +
                                    std::to_string(vertices));
         face.push_back(static_cast<std::uint32_t>(index));
       }

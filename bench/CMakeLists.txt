@@ -25,7 +25,9 @@ if(TARGET pcl_ipd_cli_support)
   target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_cli_support)
 else()
   # Apps switched off: build the shared loading code into the bench itself.
-  target_sources(pcl_ipd_bench PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli_support.cpp)
+  target_sources(pcl_ipd_bench PRIVATE ${PROJECT_SOURCE_DIR}/apps/cli_support.cpp
+    ${PROJECT_SOURCE_DIR}/apps/cloud_reader.cpp ${PROJECT_SOURCE_DIR}/apps/pcd_reader.cpp
+    ${PROJECT_SOURCE_DIR}/apps/ply_reader.cpp)
   target_include_directories(pcl_ipd_bench PRIVATE ${PROJECT_SOURCE_DIR}/apps)
   target_link_libraries(pcl_ipd_bench PRIVATE pcl_io)
 endif()

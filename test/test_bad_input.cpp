@@ -229,7 +229,7 @@ TEST(BadInput, RandomNoiseBallStaysClean) {
   expectClean(pts, r.triangles);
 }
 
-// --- hostile values and coordinates (issue 10) ----------------------------------------------
+// --- hostile values and coordinates ---------------------------------------------------------
 
 pcl_ipd::Result runDouble(const Points& pts, const pcl_ipd::Parameters& p = {}) {
   return pcl_ipd::reconstructPoints(pts, {}, p);
@@ -385,6 +385,36 @@ TEST(BadInput, FarOutliersDoNotCostTheRestItsPrecision) {
     EXPECT_EQ(m.boundary_edges, 0u) << far;
     EXPECT_EQ(r.triangles.size(), clean.triangles.size()) << far;
   }
+}
+
+TEST(BadInput, AFarOutlierDoesNotMakeASmallCloudCopies) {
+  // With fewer points than k, every list holds the outlier: it must not set the copy scale.
+  Points pts;
+  for (int x = 0; x < 5; ++x)
+    for (int y = 0; y < 4; ++y) pts.emplace_back(x, y, 0.1 * ((x * y) % 3));
+  for (const double far : {1e7, 1e12}) {
+    Points with = pts;
+    with.emplace_back(far, far, 0);
+    const pcl_ipd::Result r = runDouble(with);
+    ASSERT_TRUE(r.ok) << far << ": " << r.message;
+    EXPECT_EQ(r.duplicates, 0u) << far;
+    const MeshReport m = checkMesh(with, r.triangles);
+    EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+    EXPECT_EQ(m.vertices_used, pts.size()) << far;
+  }
+}
+
+TEST(BadInput, CoordinatesBeyondTheEnginesRangeAreSkipped) {
+  Points pts = sphere(2000, 12).points;
+  pts.emplace_back(1.5e308, -1.5e308, 0); // its squared distances would overflow
+  pts.emplace_back(-1.7e308, 0, 1.7e308);
+  const pcl_ipd::Result r = runDouble(pts);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.states[pts.size() - 1], pcl_ipd::PointState::None);
+  EXPECT_EQ(r.states[pts.size() - 2], pcl_ipd::PointState::None);
+  const MeshReport m = checkMesh(pts, r.triangles);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_EQ(m.boundary_edges, 0u);
 }
 
 TEST(BadInput, FloatCloudsFarFromTheOriginStayClean) {

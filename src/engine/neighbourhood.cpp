@@ -13,8 +13,9 @@ namespace pcl_ipd {
 namespace detail {
 namespace {
 
-// Closer than this (relative to a point's kNN radius) two points are one sample: a triangle on
-// both would be degenerate, and a kNN list full of copies would hide the real neighbours.
+// Closer than this (relative to the median distance of a point's kNN list) two points are one
+// sample: a triangle on both would be degenerate, and a list full of copies would hide the real
+// neighbours.
 constexpr double kDuplicateRelativeDistance = 1e-6;
 // Surface variation lambda0 / (lambda0 + lambda1 + lambda2) below which a neighbourhood counts
 // as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
@@ -41,10 +42,6 @@ struct Entry {
   int index;
   bool operator<(const Entry& o) const { return d2 < o.d2 || (d2 == o.d2 && index < o.index); }
 };
-
-bool finite(const Eigen::Vector3d& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
 
 // Calls f(squared distance, index) for every usable point in p's given list (unsorted, possibly
 // repeated).
@@ -239,24 +236,35 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   const int n = static_cast<int>(pts.size());
   out = PreparedCloud();
   out.usable.assign(n, 0);
-  for (int p = 0; p < n; ++p) out.usable[p] = finite(pts[p]);
+  for (int p = 0; p < n; ++p) out.usable[p] = usablePosition(pts[p]);
 
-  // Copies are judged against each point's own list radius, not the cloud's spacing: where
-  // every point comes with near copies, the spacing measured would be that of the copies. Lower
-  // index wins, so the surviving copy is deterministic; decided on the finite points before any
-  // is dropped, so that points can be judged in parallel.
+  // Copies are judged against each point's own neighbourhood, not the cloud's spacing: where
+  // every point comes with near copies, the spacing measured would be that of the copies. The
+  // scale is the median distance of its list, which neither copies (unless they fill half of
+  // it) nor a far outlier in it can shift. Lower index wins, so the surviving copy is
+  // deterministic; decided on the usable points before any is dropped, so that points can be
+  // judged in parallel.
   std::vector<char> copy(n, 0);
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static)
+#pragma omp parallel
 #endif
-  for (int p = 0; p < n; ++p) {
-    if (!out.usable[p]) continue;
-    double radius2 = 0;
-    forEachListed(in, out.usable, p, [&](double d2, int) { radius2 = std::max(radius2, d2); });
-    const double dup2 = kDuplicateRelativeDistance * kDuplicateRelativeDistance * radius2;
-    bool c = false;
-    forEachListed(in, out.usable, p, [&](double d2, int q) { c = c || (d2 <= dup2 && q < p); });
-    copy[p] = c;
+  {
+    std::vector<double> d2s;
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int p = 0; p < n; ++p) {
+      if (!out.usable[p]) continue;
+      d2s.clear();
+      forEachListed(in, out.usable, p, [&](double d2, int) { d2s.push_back(d2); });
+      if (d2s.empty()) continue;
+      auto mid = d2s.begin() + d2s.size() / 2;
+      std::nth_element(d2s.begin(), mid, d2s.end());
+      const double dup2 = kDuplicateRelativeDistance * kDuplicateRelativeDistance * *mid;
+      bool c = false;
+      forEachListed(in, out.usable, p, [&](double d2, int q) { c = c || (d2 <= dup2 && q < p); });
+      copy[p] = c;
+    }
   }
   for (int p = 0; p < n; ++p)
     if (copy[p]) {
@@ -298,7 +306,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     for (int p = 0; p < n; ++p) {
       const Eigen::Vector3d& v = in.normals[p];
       const double len = v.norm();
-      if (finite(v) && len > 1e-12) out.normals[p] = v / len;
+      if (v.allFinite() && len > 1e-12) out.normals[p] = v / len;
     }
   }
 

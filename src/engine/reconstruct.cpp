@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <new>
 #include <numeric>
@@ -22,10 +23,6 @@ constexpr int kExtraNeighbours = 5;
 
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-bool finite(const Eigen::Vector3d& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
 // Engine-local results (indices into kept) back to the caller's indices.
@@ -66,13 +63,30 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
   r.message = validateParameters(params);
   if (!r.message.empty()) return r;
 
+  if (n >= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    r.message = "too many points (" + std::to_string(n) + "; the engine indexes them with int)";
+    return r;
+  }
+
   auto t0 = Clock::now();
   PointSelection sel = selectDistinctPoints(points);
+  // The sort takes a while on large clouds: a cancel asked for meanwhile is honoured here.
+  if (callbacks.progress) {
+    Progress pr;
+    pr.stage = "neighbours";
+    pr.total = sel.kept.size();
+    if (!callbacks.progress(pr)) {
+      for (const int v : sel.kept) r.states[v] = PointState::Free;
+      r.cancelled = true;
+      r.message = "cancelled by the progress callback; the mesh is empty";
+      return r;
+    }
+  }
   const int m = static_cast<int>(sel.kept.size());
   r.duplicates = sel.duplicates;
   if (sel.non_finite > 0)
     r.warnings.push_back(std::to_string(sel.non_finite) +
-                         " points with non-finite coordinates were ignored");
+                         " points with non-finite coordinates (or beyond 1e150) were ignored");
   if (sel.duplicates > 0)
     r.warnings.push_back(std::to_string(sel.duplicates) +
                          " points were exact copies of others and were ignored");
@@ -84,7 +98,7 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
     return r;
   }
   Parameters p = params;
-  if (p.k_nearest > m - 1) {
+  if (p.k_nearest > std::max(3, m - 1)) {
     p.k_nearest = std::max(3, m - 1);
     r.warnings.push_back("k = " + std::to_string(params.k_nearest) + " is more than the " +
                          std::to_string(m - 1) + " other distinct points; using " +
@@ -137,7 +151,7 @@ PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points) 
   std::vector<int> order;
   order.reserve(points.size());
   for (std::size_t p = 0; p < points.size(); ++p) {
-    if (finite(points[p]))
+    if (usablePosition(points[p]))
       order.push_back(static_cast<int>(p));
     else
       ++sel.non_finite;
@@ -169,6 +183,8 @@ Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
   } catch (const std::bad_alloc&) {
     Result r;
     r.message = "out of memory for " + std::to_string(points.size()) + " points";
+    r.states.assign(points.size(), PointState::None); // callers may index these per point
+    r.part_ids.assign(points.size(), -1);
     return r;
   }
 }

@@ -21,10 +21,6 @@ std::uint64_t spread(std::uint64_t v) {
   return v;
 }
 
-bool finite(const Eigen::Vector3d& p) {
-  return p.allFinite();
-}
-
 } // namespace
 
 SpatialOrder mortonOrder(const std::vector<Eigen::Vector3d>& points) {
@@ -32,7 +28,7 @@ SpatialOrder mortonOrder(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
   Eigen::Vector3d hi = -lo;
   for (const Eigen::Vector3d& p : points)
-    if (finite(p)) {
+    if (usablePosition(p)) {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
@@ -41,7 +37,7 @@ SpatialOrder mortonOrder(const std::vector<Eigen::Vector3d>& points) {
   std::vector<std::pair<std::uint64_t, int>> keys(n);
   for (int p = 0; p < n; ++p) {
     std::uint64_t code = std::numeric_limits<std::uint64_t>::max();
-    if (finite(points[p])) {
+    if (usablePosition(points[p])) {
       const Eigen::Vector3d q = (points[p] - lo) * scale;
       code = spread(static_cast<std::uint64_t>(q.x())) |
              spread(static_cast<std::uint64_t>(q.y())) << 1 |

@@ -128,9 +128,9 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   r.times.preparation = since(t0);
   if (!prepared) return r;
   if (cloud.duplicates > 0)
-    r.warnings.push_back(
-        std::to_string(cloud.duplicates) +
-        " duplicate points were ignored (closer than 1e-6 neighbourhood radii to another)");
+    r.warnings.push_back(std::to_string(cloud.duplicates) +
+                         " duplicate points were ignored (closer to another than 1e-6 times their "
+                         "median neighbour distance)");
 
   t0 = Clock::now();
   detail::Grower grower(cloud, p, callbacks);

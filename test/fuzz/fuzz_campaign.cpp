@@ -120,9 +120,9 @@ bool unclear(const std::string& err) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr,
-                 "usage: %s <pcl_ipd_reconstruct> <scratch dir> <data dir> [seed] [seconds]\n",
-                 argv[0]);
+    std::fprintf(
+        stderr, "usage: %s <pcl_ipd_reconstruct> <scratch dir> <data dir> [seed] [seconds] [MiB]\n",
+        argv[0]);
     return 2;
   }
   const std::string program = argv[1];

@@ -15,13 +15,13 @@ struct PointSelection {
   /// Indices of the finite points that are the first (lowest index) of their set of
   /// identical copies, ascending.
   std::vector<int> kept;
-  std::size_t non_finite = 0;
+  std::size_t non_finite = 0; ///< not usablePosition(): NaN, infinite or beyond kMaxCoordinate
   std::size_t duplicates = 0; ///< finite points identical to a kept one
 };
 
-/// \brief Drops non-finite points and exact copies in O(n log n): copies must go before the
-/// neighbour search, because a list crowded with them hides the real neighbours, and a k-d tree
-/// over thousands of identical points answers every query by visiting all of them.
+/// \brief Drops unusable points (see usablePosition()) and exact copies in O(n log n): copies must
+/// go before the neighbour search, because a list crowded with them hides the real neighbours, and
+/// a k-d tree over thousands of identical points answers every query by visiting all of them.
 PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points);
 
 /// \brief A neighbour search to use instead of the engine's own: fills `neighbours` with
@@ -31,12 +31,14 @@ PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points);
 using NeighbourSearch =
     std::function<bool(const std::vector<int>& kept, int stride, std::vector<int>& neighbours)>;
 
-/// \brief Triangulates `points` (any finite double coordinates, at any offset: the engine
-/// works relative to a robust local origin). `normals` is empty or one per point. Indices in
+/// \brief Triangulates `points` (double coordinates up to kMaxCoordinate, at any offset: the
+/// engine works relative to a robust local origin). `normals` is empty or one per point. Indices in
 /// the result refer to `points`; non-finite points and copies get PointState::None.
 ///
 /// k is reduced, with a warning, when the cloud has fewer than k + 1 distinct points. Never
-/// throws: a failure or cancellation is reported through Result::ok, cancelled and message.
+/// throws on its own (running out of memory is a failure like any other; exceptions thrown by
+/// `search` or the callbacks pass through): a failure or cancellation is reported through
+/// Result::ok, cancelled and message.
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
                          const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {});

@@ -30,6 +30,15 @@ enum class PointState : std::uint8_t {
   Fixed = 4,    ///< interior: its fan of triangles is closed
 };
 
+/// \brief Largest coordinate magnitude the engine works with: squared distances between points
+/// this far out still fit in a double. Points beyond it are skipped like non-finite ones.
+constexpr double kMaxCoordinate = 1e150;
+
+/// \brief Whether the engine can use a point at all: finite, and within kMaxCoordinate.
+inline bool usablePosition(const Eigen::Vector3d& p) {
+  return (p.array().abs() <= kMaxCoordinate).all(); // false for NaN too
+}
+
 /// \brief Largest k_nearest accepted: the paper works with 20..50, and the growth's cost rises
 /// with k times the list length, so thousands would only make a run take minutes.
 constexpr int kMaxKNearest = 500;
@@ -65,9 +74,11 @@ struct Parameters {
   /// k nearest neighbours of each of its vertices, radians; only where that fit is planar.
   /// Stops the surface from folding over itself where scans overlap or noise is high.
   double max_surface_deviation = 60.0 * M_PI / 180.0;
-  /// How often boundary edges are tried again after the mesh around them has grown.
+  /// How often boundary edges are tried again after the mesh around them has grown, in
+  /// [0, kMaxRetryPasses].
   int retry_passes = 2;
-  /// Boundary loops with at most this many edges are closed by ear clipping (0: off).
+  /// Boundary loops with at most this many edges are closed, in [0, kMaxHoleEdges] (below 3:
+  /// none).
   int max_hole_edges = 8;
   /// A triangle joining two front loops of one component adds a handle. Such triangles wait
   /// until growth has stopped everywhere else and small holes are closed, and are then made

@@ -2,8 +2,8 @@
 # runs each for a fixed time from its seed corpus in corpus/<target>).
 find_package(PCL 1.13 REQUIRED COMPONENTS common)
 
-# The readers are compiled in directly: the rest of the programs' support code needs pcl_io
-# and VTK, which the fuzzer has no use for.
+# The readers are compiled in directly, without the rest of the programs' support code (the
+# writers, the option parsing), which the fuzzer does not exercise.
 add_executable(fuzz_readers fuzz_readers.cpp
   ${PROJECT_SOURCE_DIR}/apps/cloud_reader.cpp ${PROJECT_SOURCE_DIR}/apps/pcd_reader.cpp
   ${PROJECT_SOURCE_DIR}/apps/ply_reader.cpp)

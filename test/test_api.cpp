@@ -146,11 +146,24 @@ TEST(Api, ProgressIsReportedAndCancelLeavesAConsistentPartialMesh) {
   for (int st : r.states) front = front || static_cast<PointState>(st) == PointState::Front;
   EXPECT_TRUE(front);
 
-  // Cancelling before growth gives no triangles at all.
+  EXPECT_TRUE(stages.count("preparation"));
+
+  // Cancelling before growth gives no triangles at all, at whichever stage it comes.
   ipd.setProgressCallback([](const pcl_ipd::Progress&) { return false; });
   const IpdRun none = reconstruct<pcl::PointXYZ>(cloud, ipd);
   EXPECT_TRUE(ipd.wasCancelled());
   EXPECT_TRUE(none.triangles.empty());
+  for (const std::size_t pass : {0, 1, 2, 3}) {
+    ipd.setProgressCallback([pass](const pcl_ipd::Progress& p) {
+      return !(std::string(p.stage) == "preparation" && p.done == pass);
+    });
+    const IpdRun in_preparation = reconstruct<pcl::PointXYZ>(cloud, ipd);
+    EXPECT_TRUE(ipd.wasCancelled()) << pass;
+    EXPECT_TRUE(in_preparation.triangles.empty()) << pass;
+    std::size_t free = 0;
+    for (int st : in_preparation.states) free += static_cast<PointState>(st) == PointState::Free;
+    EXPECT_EQ(free, s.points.size()) << pass; // every point usable, none used
+  }
 }
 
 struct Recorder : pcl_ipd::GrowthObserver {

@@ -231,9 +231,22 @@ std::vector<int> balanceLinearLists(PreparedCloud& c, const std::vector<Eigen::V
 
 } // namespace
 
-bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message) {
+bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message,
+                  const ProgressCallback& progress, bool* cancelled) {
   const auto& pts = in.points;
   const int n = static_cast<int>(pts.size());
+  if (cancelled) *cancelled = false;
+  const auto stop = [&](std::size_t pass) {
+    if (!progress) return false;
+    Progress pr;
+    pr.stage = "preparation";
+    pr.done = pass;
+    pr.total = 4;
+    if (progress(pr)) return false;
+    if (cancelled) *cancelled = true;
+    message = "cancelled by the progress callback; the mesh is empty";
+    return true;
+  };
   out = PreparedCloud();
   out.usable.assign(n, 0);
   for (int p = 0; p < n; ++p) out.usable[p] = usablePosition(pts[p]);
@@ -272,6 +285,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       ++out.duplicates;
     }
 
+  if (stop(0)) return false;
   out.spacing = medianNearestDistance(in, out.usable);
   if (!(out.spacing > 0)) {
     message = "fewer than three distinct finite points";
@@ -331,6 +345,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       out.knn_count[p] = m;
     }
   }
+  if (stop(1)) return false;
   // Lists that lost entries to near duplicates are searched again among the distinct points,
   // so that copies never crowd out real neighbours.
   std::vector<int> crowded;
@@ -364,6 +379,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       out.surface_normals[p] = fit.normal;
       lines[p] = fit.line;
     }
+  if (stop(2)) return false;
   const std::vector<int> rebuilt = balanceLinearLists(out, lines);
   const int rebuilt_count = static_cast<int>(rebuilt.size());
 #ifdef _OPENMP
@@ -384,6 +400,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     out.median_reach = std::sqrt(*mid);
   }
 
+  if (stop(3)) return false;
   // Rims of gaps reach twice as far (see kRimReach). Decided on the kNN reach of every point
   // before any grows, so the result does not depend on the order or the thread count.
   std::vector<char> rim(n, 0);

@@ -42,8 +42,10 @@ struct PreparedCloud {
 };
 
 /// Builds the working cloud; sets `message` and returns false when fewer than three distinct
-/// usable points remain.
-bool prepareCloud(const EngineInput& input, int k, PreparedCloud& out, std::string& message);
+/// usable points remain, or when `progress` (may be empty; told stage "preparation" between
+/// the passes, which take seconds on large clouds) cancels, which sets *cancelled.
+bool prepareCloud(const EngineInput& input, int k, PreparedCloud& out, std::string& message,
+                  const ProgressCallback& progress = {}, bool* cancelled = nullptr);
 
 } // namespace detail
 } // namespace pcl_ipd

@@ -121,11 +121,18 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   detail::PreparedCloud cloud;
   Parameters p = params;
   p.up.stableNormalize(); // any finite non-zero axis, 1e-300 or 1e300 alike
-  const bool prepared = detail::prepareCloud(input, p.k_nearest, cloud, r.message);
+  bool cancelled = false;
+  const bool prepared =
+      detail::prepareCloud(input, p.k_nearest, cloud, r.message, callbacks.progress, &cancelled);
   input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
   r.mean_spacing = cloud.spacing;
   r.times.preparation = since(t0);
+  if (cancelled) {
+    r.cancelled = true;
+    for (std::size_t v = 0; v < cloud.usable.size(); ++v)
+      if (cloud.usable[v]) r.states[v] = PointState::Free;
+  }
   if (!prepared) return r;
   if (cloud.duplicates > 0)
     r.warnings.push_back(std::to_string(cloud.duplicates) +

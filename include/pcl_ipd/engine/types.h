@@ -94,7 +94,7 @@ struct Parameters {
 
 /// \brief What a progress callback is told.
 struct Progress {
-  const char* stage = ""; ///< "neighbours", "growth", "holes"
+  const char* stage = ""; ///< "neighbours", "preparation", "growth", "holes"
   std::size_t done = 0;   ///< points used so far (growth) or points processed (neighbours)
   std::size_t total = 0;  ///< usable points
   std::size_t triangles = 0;

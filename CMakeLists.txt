@@ -48,6 +48,7 @@ include(PclIpdDependencies)
 add_library(pcl_ipd SHARED
   src/engine/nearest_neighbours.cpp
   src/engine/neighbourhood.cpp
+  src/engine/sheets.cpp
   src/engine/mesh_state.cpp
   src/engine/influence_region.cpp
   src/engine/energy.cpp

@@ -6,11 +6,17 @@
 #include "engine/mesh_state.h"
 #include "engine/neighbourhood.h"
 
+#include <pcl_ipd/engine/nearest_neighbours.h>
+
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <random>
+#include <string>
+#include <vector>
 
 namespace pcl_ipd {
 namespace detail {
@@ -217,6 +223,78 @@ TEST(Neighbourhood, TooFewPoints) {
   std::string why;
   EXPECT_FALSE(prepareCloud(in, 2, c, why));
   EXPECT_FALSE(why.empty());
+}
+
+// Working cloud of `pts` with k = 30, lists from the engine's own search.
+PreparedCloud prepared(const std::vector<Vec>& pts) {
+  EngineInput in;
+  in.points = pts;
+  in.stride = 30;
+  EXPECT_TRUE(nearestNeighbours(pts, in.stride, in.neighbours));
+  PreparedCloud c;
+  std::string why;
+  EXPECT_TRUE(prepareCloud(in, in.stride, c, why)) << why;
+  return c;
+}
+
+std::vector<Vec> randomSquare(std::mt19937_64& rng, int count, double side, double z) {
+  std::uniform_real_distribution<double> u(0, side);
+  std::vector<Vec> pts;
+  for (int i = 0; i < count; ++i) pts.push_back(Vec(u(rng), u(rng), z));
+  return pts;
+}
+
+TEST(Sheets, APlateFourSpacingsThickKeepsEachFaceApart) {
+  // Two random faces of 3,600 points on 60 x 60 (one point per unit square: a mean
+  // nearest-neighbour distance of 0.5), 2 apart: 4 spacings, inside every point's kNN radius.
+  std::mt19937_64 rng(5);
+  std::vector<Vec> pts = randomSquare(rng, 3600, 60, 0);
+  for (const Vec& p : randomSquare(rng, 3600, 60, 2)) pts.push_back(p);
+  const PreparedCloud c = prepared(pts);
+  int inner = 0, kept_apart = 0, with_plane = 0;
+  for (int p = 0; p < static_cast<int>(pts.size()); ++p) {
+    if (pts[p].x() < 6 || pts[p].x() > 54 || pts[p].y() < 6 || pts[p].y() > 54) continue;
+    ++inner;
+    bool own = c.neighbourCount(p) >= 20;
+    for (int e = 0; e < c.neighbourCount(p); ++e)
+      own = own && pts[c.neighbours(p)[e]].z() == pts[p].z();
+    kept_apart += own;
+    with_plane += std::abs(c.surface_normals[p].z()) > 0.99 && c.sheet_gap[p] > 0;
+  }
+  // Measured 94 %: the rest sit at voids, where p's own face is too sparse to tell.
+  EXPECT_GT(kept_apart, 0.9 * inner);
+  EXPECT_GT(with_plane, 0.9 * inner);
+  // An edge straight through the plate is across; one along a face is not.
+  int a = -1, b = -1;
+  for (int p = 0; p < static_cast<int>(pts.size()) && (a < 0 || b < 0); ++p)
+    if (c.sheet_gap[p] > 0 && c.surface_normals[p].squaredNorm() > 0) (pts[p].z() == 0 ? a : b) = p;
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  EXPECT_TRUE(c.acrossSheets(a, b));
+  EXPECT_FALSE(c.acrossSheets(a, c.neighbours(a)[0]));
+}
+
+TEST(Sheets, CreasesAndScanRingsAreNotSheets) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(0, 40);
+  // A right-angled crease, randomly sampled: its second face's offsets start at the crease.
+  std::vector<Vec> crease;
+  for (int i = 0; i < 3000; ++i) crease.push_back(Vec(u(rng) / 2, u(rng), 0));
+  for (int i = 0; i < 3000; ++i) crease.push_back(Vec(0, u(rng), u(rng) / 2));
+  // LiDAR rings round a pole: flat circles stacked 3 apart, 0.3 apart along each.
+  std::vector<Vec> pole;
+  for (int ring = 0; ring < 8; ++ring)
+    for (int i = 0; i < 200; ++i) {
+      const double phi = 2 * M_PI * i / 200;
+      pole.push_back(Vec(10 * std::cos(phi), 10 * std::sin(phi), 3.0 * ring));
+    }
+  for (const auto* pts : {&crease, &pole}) {
+    const PreparedCloud c = prepared(*pts);
+    int split = 0;
+    for (int p = 0; p < static_cast<int>(pts->size()); ++p) split += c.sheet_gap[p] > 0;
+    std::printf("[figures] %zu points, %d split\n", pts->size(), split);
+    EXPECT_LE(split, static_cast<int>(pts->size()) / 100) << pts->size() << " points";
+  }
 }
 
 } // namespace

@@ -117,6 +117,37 @@ TEST(NearestNeighbours, RepeatedRunsAgree) {
   EXPECT_EQ(a, b);
 }
 
+TEST(NearestNeighbours, AmongASubsetMatchesBruteForceAndTheSinkAgrees) {
+  std::mt19937_64 rng(9);
+  std::vector<Vec> pts(3000);
+  for (Vec& v : pts) v = Vec(uniform(rng), uniform(rng), uniform(rng));
+  std::vector<char> usable(pts.size(), 1);
+  for (std::size_t p = 0; p < pts.size(); p += 3) usable[p] = 0;
+  std::vector<int> queries;
+  for (int p = 0; p < static_cast<int>(pts.size()); p += 7) queries.push_back(p);
+  const int k = 12;
+  std::vector<int> lists;
+  pcl_ipd::nearestNeighboursAmong(pts, usable, queries, k, lists);
+  std::vector<int> sunk(lists.size(), -1);
+  pcl_ipd::nearestNeighboursAmong(pts, usable, queries, k, [&](int q, const int* l, int count) {
+    std::copy(l, l + count, sunk.begin() + static_cast<std::ptrdiff_t>(q) * k);
+  });
+  EXPECT_EQ(sunk, lists);
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    const int p = queries[q];
+    std::vector<double> brute;
+    for (int o = 0; o < static_cast<int>(pts.size()); ++o)
+      if (o != p && usable[o]) brute.push_back((pts[o] - pts[p]).squaredNorm());
+    std::sort(brute.begin(), brute.end());
+    for (int e = 0; e < k; ++e) {
+      const int o = lists[q * k + e];
+      ASSERT_GE(o, 0);
+      EXPECT_TRUE(usable[o]);
+      EXPECT_EQ((pts[o] - pts[p]).squaredNorm(), brute[e]);
+    }
+  }
+}
+
 TEST(NearestNeighbours, CancelStopsAtAChunk) {
   std::vector<Vec> pts(50000);
   for (int i = 0; i < 50000; ++i) pts[i] = Vec(i % 100, i / 100 % 100, i / 10000);

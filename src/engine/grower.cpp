@@ -188,9 +188,19 @@ void Grower::run() {
   if (!cancelled_) reportProgress("growth");
 }
 
+bool Grower::acrossPass() {
+  across_allowed_ = true;
+  if (!across_waiting_ || cancelled_) return false;
+  return retryOpenEdges();
+}
+
 bool Grower::tunnelPass() {
   tunnel_pass_ = true;
   if (!handles_waiting_ || cancelled_) return false;
+  return retryOpenEdges();
+}
+
+bool Grower::retryOpenEdges() {
   const std::size_t before = mesh_.triangles().size();
   drain(); // what hole filling queued
   settled_.insert(settled_.end(), boundary_edges_.begin(), boundary_edges_.end());
@@ -349,13 +359,22 @@ bool Grower::admissible(int a, int b, int c, const IndexedTriangle* pending,
       if (!mesh_.isFrontEdge(u, v) || !foldFree(u, v, x)) return false;
     } else if (!cloud_.local(u, v)) {
       return false;
+    } else if (!across_allowed_ && cloud_.acrossSheets(u, v)) {
+      // From face to face of a plate only once nothing else fits: an undersampled rim has no
+      // other way round, but taken early such an edge lets growth step through the plate.
+      across_waiting_ = true;
+      return false;
     }
   }
   if (!alongSurface(a, b, c) || !fansStayFlat(a, b, c)) return false;
   // Triangles that do not intersect can still overlap along the surface: on a curved surface a
   // long edge (across a gap in the sampling) passes under its neighbours. Such a stack is a fold
-  // that later leaves holes that nothing can close, or handles.
-  return integrity_.clear(a, b, c, pending);
+  // that later leaves holes that nothing can close, or handles. Near a second sheet, a mesh
+  // that faces the same way on both has stepped from one to the other, and a triangle that
+  // covers free points cuts across a rim (docs/algorithm.md §4, rules 7-8).
+  const double gap = std::max({cloud_.sheet_gap[a], cloud_.sheet_gap[b], cloud_.sheet_gap[c]});
+  if (gap > 0 && coversFreePoints(a, b, c)) return false;
+  return integrity_.clear(a, b, c, pending, kSheetDepth * gap);
 }
 
 // The topological cases of docs/algorithm.md §5 for the new triangle (i, j, g) on front edge i->j.

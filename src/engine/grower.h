@@ -24,7 +24,10 @@ public:
   /// Seeds and grows every component, then retries boundary edges. Stops early on cancel.
   /// Handles are refused meanwhile (docs/algorithm.md §5).
   void run();
-  /// After run() and the closing of small holes: retries every open edge with handles allowed
+  /// After run() and the closing of small holes: retries every open edge with edges from sheet
+  /// to sheet allowed (PreparedCloud::acrossSheets). Returns whether it added anything.
+  bool acrossPass();
+  /// After that and the closing of small holes: retries every open edge with handles allowed
   /// between long loops. Returns whether it added anything.
   bool tunnelPass();
 
@@ -57,6 +60,9 @@ public:
   bool foldFree(int s, int t, int x) const;
   /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.
   bool fansStayFlat(int a, int b, int c) const;
+  /// Seen along its normal, (a,b,c) covers a free point of its vertices' lists that lies within
+  /// kCoverDepth times its size of its plane.
+  bool coversFreePoints(int a, int b, int c);
   /// Asks the progress callback; false once the user has cancelled.
   bool reportProgress(const char* stage);
 
@@ -92,6 +98,13 @@ private:
   bool tunnelAllowed(int i, int g) const;
   /// The front loop through v runs round a tunnel rather than round a hole.
   bool roundTunnel(int v) const;
+  /// A second sheet near a vertex (PreparedCloud::sheet_gap) is looked for this many times its
+  /// gap away: its triangles lie a little beyond its nearest points.
+  static constexpr double kSheetDepth = 1.5;
+  /// coversFreePoints(): depth, relative to the triangle's longest edge, and the margin of the
+  /// barycentric coordinates inside which a point counts as covered.
+  static constexpr double kCoverDepth = 0.5;
+  static constexpr double kCoverMargin = 0.02;
   /// Loops are judged on at most this many of their vertices.
   static constexpr int kMaxLoopWalk = 4096;
   /// Mean |cos| between a loop's plane normal and the mesh normals along it, below which the
@@ -104,10 +117,12 @@ private:
 
   bool findSeed(Triangle& seed);
   bool seedTriangleFor(int p, Triangle& seed);
-  void orientSeed(Triangle& seed) const;
-  double meshVote(const Triangle& seed, const Eigen::Vector3d& n) const;
+  void orientSeed(Triangle& seed);
+  double meshVote(const Triangle& seed, const Eigen::Vector3d& n);
   void drain();
   void retryBoundaries(std::vector<int>& edges);
+  /// Drains what hole filling queued, then retries every boundary edge; whether it added any.
+  bool retryOpenEdges();
   void processEdge(int i, int j);
   bool tryCandidate(int i, int j, int g);
   bool earFor(int s, int t, int x, const Eigen::Vector3d& n_st, const IndexedTriangle& pending,
@@ -134,6 +149,8 @@ private:
   std::vector<int> settled_;        ///< boundary after their own component's retries
   std::vector<std::pair<int, int>> new_front_;
   bool handles_waiting_ = false; ///< some edge refused a handle before the tunnel pass
+  bool across_waiting_ = false;  ///< some triangle refused an edge across sheets before that
+  bool across_allowed_ = false;  ///< acrossPass() has begun
   bool tunnel_pass_ = false;
   bool handle_refused_ = false; ///< while an edge is processed: a candidate made a handle
 
@@ -149,6 +166,7 @@ private:
   std::vector<std::uint32_t> mark_;
   std::uint32_t mark_now_ = 0;
   std::vector<Candidate> candidates_;
+  std::vector<int> nearby_; ///< scratch for grid queries
 
   int components_ = 0;
   std::size_t used_ = 0;

@@ -30,6 +30,12 @@ std::vector<std::vector<int>> frontLoops(const MeshState& mesh) {
 namespace {
 
 constexpr int kRetractRounds = 2;
+// A free point is put into a triangle it lies over when it is no farther off its plane than
+// this share of the triangle's longest edge: the three triangles then stay along the surface,
+// and a point farther off is an outlier or another layer.
+constexpr double kInsertDepth = 0.25;
+// ... and through the nearest edge when the corner opposite it weighs less than this.
+constexpr double kEdgeWeight = 0.2;
 // A loop whose component has fewer triangles than this is the outline of a small patch, not a
 // hole in a surface: retracting it would only delete the patch.
 constexpr std::size_t kMinHostTriangles = 64;
@@ -153,22 +159,47 @@ bool closeByPeeling(Grower& g, const std::vector<Eigen::Vector3d>& pos,
   return false;
 }
 
-// Puts the free point p back into the mesh by splitting triangle t into three around it, if
-// all three pass the rule every triangle obeys; t stays otherwise.
-bool splitAt(Grower& g, int t, int p) {
+// Replaces the triangles `old` by `parts`, if every part passes the rule every triangle obeys;
+// the mesh is left as it was otherwise.
+bool replaceTriangles(Grower& g, const std::vector<int>& old, const std::vector<Triangle>& parts) {
   MeshState& mesh = g.mesh();
-  if (!mesh.alive(t) || !mesh.removable(t)) return false;
-  const Triangle tri = mesh.triangles()[t];
-  g.remove(t);
-  const Triangle parts[3] = {{tri[0], tri[1], p}, {tri[1], tri[2], p}, {tri[2], tri[0], p}};
-  int added = 0;
-  while (added < 3 && g.admissible(parts[added][0], parts[added][1], parts[added][2]))
+  for (const int t : old)
+    if (!mesh.alive(t) || !mesh.removable(t)) return false;
+  std::vector<Triangle> taken;
+  for (const int t : old) {
+    taken.push_back(mesh.triangles()[t]);
+    g.remove(t);
+  }
+  std::size_t added = 0;
+  while (added < parts.size() && g.admissible(parts[added][0], parts[added][1], parts[added][2]))
     g.commit(parts[added++], -1, -1);
-  if (added == 3) return true;
+  if (added == parts.size()) return true;
   // Undone newest first, which always succeeds: each step reverses one that was just made.
-  for (int k = added; k > 0; --k) g.remove(static_cast<int>(mesh.triangles().size()) - k);
-  g.commit(tri, -1, -1);
+  for (std::size_t k = added; k > 0; --k) g.remove(static_cast<int>(mesh.triangles().size() - k));
+  for (auto t = taken.rbegin(); t != taken.rend(); ++t) g.commit(*t, -1, -1);
   return false;
+}
+
+// Puts the free point p back into the mesh by splitting triangle t into three around it.
+bool splitAt(Grower& g, int t, int p) {
+  const Triangle tri = g.mesh().triangles()[t];
+  return replaceTriangles(g, {t}, {{tri[0], tri[1], p}, {tri[1], tri[2], p}, {tri[2], tri[0], p}});
+}
+
+// Puts the free point p, which lies near edge s of triangle t, back into the mesh by splitting
+// that edge and both its triangles: splitting t alone would leave a sliver standing on it.
+bool splitEdgeAt(Grower& g, int t, int s, int p) {
+  const MeshState& mesh = g.mesh();
+  const Triangle tri = mesh.triangles()[t];
+  const int a = tri[s], b = tri[(s + 1) % 3], c = tri[(s + 2) % 3];
+  const int e = mesh.findEdge(a, b);
+  int u = -1;
+  for (int side = 0; side < 2; ++side)
+    if (mesh.edgeTriangle(e, side) >= 0 && mesh.edgeTriangle(e, side) != t)
+      u = mesh.edgeTriangle(e, side);
+  if (u < 0) return false;
+  const int d = mesh.thirdVertex(u, a, b);
+  return replaceTriangles(g, {t, u}, {{a, p, c}, {p, b, c}, {b, p, d}, {p, a, d}});
 }
 
 // A point left out when a pleat was remeshed goes back into the new triangle (id >= first)
@@ -224,6 +255,66 @@ bool closeByReplacingRing(Grower& g, const std::vector<Eigen::Vector3d>& pos,
 }
 
 } // namespace
+
+std::size_t insertFreePoints(Grower& grower) {
+  MeshState& mesh = grower.mesh();
+  const PreparedCloud& cloud = grower.cloud();
+  const auto& pos = grower.positions();
+  std::size_t inserted = 0;
+  std::vector<int> near;
+  for (int p = 0; p < static_cast<int>(pos.size()); ++p) {
+    if (!cloud.usable[p] || mesh.kind(p) != VertexKind::Free) continue;
+    if (grower.cancelled()) break;
+    // The triangles at the meshed points of p's list, each once.
+    near.clear();
+    const int* nb = cloud.neighbours(p);
+    for (int e = 0; e < cloud.neighbourCount(p); ++e)
+      mesh.forEachEdge(nb[e], [&](int edge, int) {
+        for (int side = 0; side < 2; ++side) {
+          const int t = mesh.edgeTriangle(edge, side);
+          if (t >= 0 && std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
+        }
+      });
+    int best = -1;
+    double best_d = 0;
+    for (const int t : near) {
+      if (!mesh.alive(t)) continue;
+      const Triangle& tri = mesh.triangles()[t];
+      const Eigen::Vector3d n = mesh.normal(t);
+      bool inside = true;
+      double size = 0;
+      for (int s = 0; s < 3 && inside; ++s) {
+        const Eigen::Vector3d& a = pos[tri[s]];
+        const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
+        inside = (b - a).cross(pos[p] - a).dot(n) > 0;
+        size = std::max(size, (b - a).norm());
+      }
+      const double d = std::abs((pos[p] - pos[tri[0]]).dot(n));
+      if (inside && d <= kInsertDepth * size && (best < 0 || d < best_d)) {
+        best = t;
+        best_d = d;
+      }
+    }
+    if (best < 0) continue;
+    // Near an edge (the opposite corner's barycentric weight small), that edge is split.
+    const Triangle& tri = mesh.triangles()[best];
+    const Eigen::Vector3d n = mesh.normal(best);
+    const double area = (pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]).dot(n);
+    int edge = -1;
+    double weakest = kEdgeWeight;
+    for (int s = 0; s < 3; ++s) {
+      const Eigen::Vector3d& a = pos[tri[s]];
+      const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
+      const double weight = (b - a).cross(pos[p] - a).dot(n) / area;
+      if (weight < weakest) {
+        weakest = weight;
+        edge = s;
+      }
+    }
+    if ((edge >= 0 && splitEdgeAt(grower, best, edge, p)) || splitAt(grower, best, p)) ++inserted;
+  }
+  return inserted;
+}
 
 std::size_t fillSmallHoles(Grower& grower, int max_edges) {
   if (max_edges < 3) return 0;

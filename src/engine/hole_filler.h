@@ -16,5 +16,9 @@ std::vector<std::vector<int>> frontLoops(const MeshState& mesh);
 /// triangle obeys (Grower::admissible); returns how many loops were closed.
 std::size_t fillSmallHoles(Grower& grower, int max_edges);
 
+/// Puts each point the growth left free into the triangle it lies over (near that triangle's
+/// plane), by splitting it into three where those obey the same rule; returns how many went in.
+std::size_t insertFreePoints(Grower& grower);
+
 } // namespace detail
 } // namespace pcl_ipd

@@ -217,7 +217,8 @@ bool overlap2D(const Eigen::Vector2d t[3], const Eigen::Vector2d u[3], double to
 
 } // namespace
 
-bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra) {
+bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra,
+                             double sheet_depth) {
   const IndexedTriangle t = make(a, b, c);
   if (extra && trianglesConflict(t, *extra)) return false;
   const Vec n = (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).normalized();
@@ -233,7 +234,8 @@ bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra) 
   const Vec meet_lo = lo - pad, meet_hi = hi + pad;
   // A triangle overlapping this one along n, all within `reach` of its plane, has a point in
   // the prism swept by this one along +-reach n, whose box is this one's widened by reach |n|.
-  const Vec sweep = reach * n.cwiseAbs() + pad;
+  const double depth = std::max(reach, sheet_depth);
+  const Vec sweep = depth * n.cwiseAbs() + pad;
   grid_.query(lo - sweep, hi + sweep, ids_);
   Eigen::Vector2d pt[3], pu[3];
   for (int s = 0; s < 3; ++s) pt[s] = {(t.p[s] - t.p[0]).dot(u), (t.p[s] - t.p[0]).dot(w)};
@@ -241,19 +243,24 @@ bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra) 
     if (!mesh_.alive(id)) continue;
     const Triangle& o = mesh_.triangles()[id];
     const IndexedTriangle other = make(o[0], o[1], o[2]);
-    bool near = true;
+    bool near = true, deep = true;
     Vec olo = other.p[0], ohi = other.p[0];
     for (int s = 0; s < 3; ++s) {
       const Vec d = other.p[s] - t.p[0];
       near = near && std::abs(d.dot(n)) < reach;
+      deep = deep && std::abs(d.dot(n)) < depth;
       pu[s] = {d.dot(u), d.dot(w)};
       olo = olo.cwiseMin(other.p[s]);
       ohi = ohi.cwiseMax(other.p[s]);
     }
     // Only a nearly parallel (or antiparallel) neighbour can stack: across a crease the faces
     // of the other side project onto this triangle too, and are no fold.
-    if (near && std::abs(mesh_.normal(id).dot(n)) >= kStackCos && overlap2D(pt, pu, 1e-6 * size))
-      return false;
+    // Farther off, within the gap to a second sheet, only a neighbour facing the same way is a
+    // fold: two sheets of one surface face apart (a plate) or towards each other (a room's
+    // walls), never the same way, unless the mesh has stepped from one to the other.
+    const double facing = mesh_.normal(id).dot(n);
+    const bool stacks = (near && std::abs(facing) >= kStackCos) || (deep && facing >= kStackCos);
+    if (stacks && overlap2D(pt, pu, 1e-6 * size)) return false;
     const bool boxes_meet =
         (olo.array() <= meet_hi.array()).all() && (ohi.array() >= meet_lo.array()).all();
     if (boxes_meet && trianglesConflict(t, other)) return false;

@@ -44,8 +44,10 @@ public:
   /// fits(), and (a,b,c) would not lie over mesh that already exists: no nearby triangle,
   /// within half the new triangle's size of its plane, overlaps it when both are seen along
   /// its normal. `extra`, when given, is a triangle not yet in the mesh that (a,b,c) must not
-  /// conflict with either. One grid query serves both tests.
-  bool clear(int a, int b, int c, const IndexedTriangle* extra = nullptr);
+  /// conflict with either. Within `sheet_depth` of its plane (the gap to a second sheet of the
+  /// surface near its vertices, 0 where there is none), no nearby triangle facing the same way
+  /// may overlap it either. One grid query serves all three tests.
+  bool clear(int a, int b, int c, const IndexedTriangle* extra = nullptr, double sheet_depth = 0);
 
 private:
   const std::vector<Eigen::Vector3d>& pos_;

@@ -182,9 +182,8 @@ void listLowestCopies(const std::vector<Eigen::Vector3d>& points, const std::vec
 
 void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
                             const std::vector<char>& usable, const std::vector<int>& queries, int k,
-                            std::vector<int>& neighbours) {
+                            const NeighbourSink& sink) {
   k = std::max(k, 0);
-  neighbours.assign(queries.size() * static_cast<std::size_t>(k), -1);
   std::vector<int> index;
   std::vector<Eigen::Vector3d> kept;
   std::vector<int> compact(points.size(), -1);
@@ -202,17 +201,28 @@ void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
 #endif
   {
     std::vector<Hit> hits(k);
+    std::vector<int> list(k);
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
     for (int q = 0; q < m; ++q) {
       const int p = queries[q];
       const int found = tree.query(points[p], compact[p], k, hits.data());
-      int* dst = neighbours.data() + static_cast<std::size_t>(q) * k;
       // The tree reports compact indices; ties by compact index are ties by point index.
-      for (int e = 0; e < found; ++e) dst[e] = index[hits[e].index];
+      for (int e = 0; e < found; ++e) list[e] = index[hits[e].index];
+      sink(q, list.data(), found);
     }
   }
+}
+
+void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<char>& usable, const std::vector<int>& queries, int k,
+                            std::vector<int>& neighbours) {
+  k = std::max(k, 0);
+  neighbours.assign(queries.size() * static_cast<std::size_t>(k), -1);
+  nearestNeighboursAmong(points, usable, queries, k, [&](int q, const int* list, int found) {
+    std::copy(list, list + found, neighbours.data() + static_cast<std::size_t>(q) * k);
+  });
 }
 
 bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,

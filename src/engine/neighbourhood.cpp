@@ -17,9 +17,6 @@ namespace {
 // sample: a triangle on both would be degenerate, and a list full of copies would hide the real
 // neighbours.
 constexpr double kDuplicateRelativeDistance = 1e-6;
-// Surface variation lambda0 / (lambda0 + lambda1 + lambda2) below which a neighbourhood counts
-// as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
-constexpr double kPlanarVariation = 0.05;
 
 // A point whose neighbours leave an empty sector wider than 90 degrees around it, seen along its
 // plane normal, sits at the rim of a gap in the sampling (a void in a random sample, the end of
@@ -30,8 +27,6 @@ constexpr double kRimReach = 2.0;
 // Points closer than this many rounding errors of their coordinates count as coincident.
 constexpr double kRoundingSpacings = 256;
 
-// A kNN list whose second variance is below this share of the largest lies along a line.
-constexpr double kLinearShare = 0.05;
 // Linear lists are rebuilt from this many times k nearest points...
 constexpr int kWideSearch = 4;
 // ... taking, after the nearest half, points more than 60 degrees off the line.
@@ -131,19 +126,9 @@ Fit fitNeighbourhood(const PreparedCloud& c, int p) {
   Fit fit;
   const int m = c.neighbourCount(p);
   if (m < 5) return fit;
-  const int* nb = c.neighbours(p);
-  Eigen::Vector3d mean = c.pos[p];
-  for (int e = 0; e < m; ++e) mean += c.pos[nb[e]];
-  mean /= m + 1;
-  Eigen::Matrix3d cov = (c.pos[p] - mean) * (c.pos[p] - mean).transpose();
-  for (int e = 0; e < m; ++e) cov += (c.pos[nb[e]] - mean) * (c.pos[nb[e]] - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(cov);
-  const Eigen::Vector3d lambda = eig.eigenvalues();
-  const double sum = lambda.sum();
-  if (!(sum > 0)) return fit;
-  if (lambda(0) / sum <= kPlanarVariation) fit.normal = eig.eigenvectors().col(0).normalized();
-  if (lambda(1) < kLinearShare * lambda(2)) fit.line = eig.eigenvectors().col(2).normalized();
+  const PlaneFit plane = planeThrough(c, p, c.neighbours(p), m);
+  if (plane.variation <= kPlanarVariation) fit.normal = plane.normal;
+  fit.line = plane.line;
   return fit;
 }
 
@@ -191,45 +176,56 @@ std::vector<int> balanceLinearLists(PreparedCloud& c, const std::vector<Eigen::V
   for (int p = 0; p < n; ++p)
     if (c.usable[p] && lines[p].squaredNorm() > 0) linear.push_back(p);
   if (linear.empty()) return linear;
-  const int k = c.k, wide = kWideSearch * k;
-  std::vector<int> lists;
-  nearestNeighboursAmong(c.pos, c.usable, linear, wide, lists);
-  const int count = static_cast<int>(linear.size());
-#ifdef _OPENMP
-#pragma omp parallel
-#endif
-  {
-    std::vector<Entry> kept;
-    std::vector<char> taken(wide);
-#ifdef _OPENMP
-#pragma omp for schedule(static)
-#endif
-    for (int q = 0; q < count; ++q) {
-      const int p = linear[q];
-      const int* w = lists.data() + static_cast<std::size_t>(q) * wide;
-      kept.clear();
-      std::fill(taken.begin(), taken.end(), 0);
-      const auto take = [&](int e) {
-        taken[e] = 1;
-        kept.push_back({(c.pos[w[e]] - c.pos[p]).squaredNorm(), w[e]});
-      };
-      for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k / 2; ++e) take(e);
-      for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k; ++e) {
-        const Eigen::Vector3d d = c.pos[w[e]] - c.pos[p];
-        if (!taken[e] && std::abs(d.dot(lines[p])) < kOffLine * d.norm()) take(e);
-      }
-      for (int e = 0; e < wide && w[e] >= 0 && static_cast<int>(kept.size()) < k; ++e)
-        if (!taken[e]) take(e);
-      std::sort(kept.begin(), kept.end());
-      int* dst = c.knn.data() + static_cast<std::size_t>(p) * k;
-      for (std::size_t e = 0; e < kept.size(); ++e) dst[e] = kept[e].index;
-      c.knn_count[p] = static_cast<int>(kept.size());
-    }
-  }
+  const int k = c.k;
+  nearestNeighboursAmong(c.pos, c.usable, linear, kWideSearch * k,
+                         [&](int q, const int* w, int found) {
+                           // Per thread: the sink runs on the search's threads.
+                           thread_local std::vector<Entry> kept;
+                           thread_local std::vector<char> taken;
+                           const int p = linear[q];
+                           kept.clear();
+                           taken.assign(found, 0);
+                           const auto take = [&](int e) {
+                             taken[e] = 1;
+                             kept.push_back({(c.pos[w[e]] - c.pos[p]).squaredNorm(), w[e]});
+                           };
+                           for (int e = 0; e < found && static_cast<int>(kept.size()) < k / 2; ++e)
+                             take(e);
+                           for (int e = 0; e < found && static_cast<int>(kept.size()) < k; ++e) {
+                             const Eigen::Vector3d d = c.pos[w[e]] - c.pos[p];
+                             if (!taken[e] && std::abs(d.dot(lines[p])) < kOffLine * d.norm())
+                               take(e);
+                           }
+                           for (int e = 0; e < found && static_cast<int>(kept.size()) < k; ++e)
+                             if (!taken[e]) take(e);
+                           std::sort(kept.begin(), kept.end());
+                           int* dst = c.knn.data() + static_cast<std::size_t>(p) * k;
+                           for (std::size_t e = 0; e < kept.size(); ++e) dst[e] = kept[e].index;
+                           c.knn_count[p] = static_cast<int>(kept.size());
+                         });
   return linear;
 }
 
 } // namespace
+
+PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count) {
+  PlaneFit plane;
+  Eigen::Vector3d mean = c.pos[p];
+  for (int e = 0; e < count; ++e) mean += c.pos[ids[e]];
+  mean /= count + 1;
+  Eigen::Matrix3d cov = (c.pos[p] - mean) * (c.pos[p] - mean).transpose();
+  for (int e = 0; e < count; ++e)
+    cov += (c.pos[ids[e]] - mean) * (c.pos[ids[e]] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3d lambda = eig.eigenvalues();
+  const double sum = lambda.sum();
+  if (!(sum > 0)) return plane;
+  plane.normal = eig.eigenvectors().col(0).normalized();
+  plane.variation = lambda(0) / sum;
+  if (lambda(1) < kLinearShare * lambda(2)) plane.line = eig.eigenvectors().col(2).normalized();
+  return plane;
+}
 
 bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message,
                   const ProgressCallback& progress, bool* cancelled) {
@@ -380,13 +376,17 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       lines[p] = fit.line;
     }
   if (stop(2)) return false;
-  const std::vector<int> rebuilt = balanceLinearLists(out, lines);
-  const int rebuilt_count = static_cast<int>(rebuilt.size());
+  const auto refit = [&out](const std::vector<int>& points) {
+    const int count = static_cast<int>(points.size());
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static)
 #endif
-  for (int q = 0; q < rebuilt_count; ++q)
-    out.surface_normals[rebuilt[q]] = fitNeighbourhood(out, rebuilt[q]).normal;
+    for (int q = 0; q < count; ++q)
+      out.surface_normals[points[q]] = fitNeighbourhood(out, points[q]).normal;
+  };
+  // Lists that span two close sheets are cut down to the point's own (sheets.cpp).
+  refit(separateSheets(out, lines));
+  refit(balanceLinearLists(out, lines));
   out.reach2.assign(n, 0.0);
   for (int p = 0; p < n; ++p)
     if (out.knn_count[p] > 0)

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 namespace pcl_ipd {
@@ -14,6 +15,9 @@ namespace detail {
 /// The point set as the growth sees it. Coordinates are centred on the points' per-axis median
 /// and scaled so that the median nearest-neighbour spacing is 1: every tolerance below is then
 /// relative to the sampling, whatever the cloud's offset, unit or outliers.
+/// See PreparedCloud::acrossSheets.
+constexpr double kAcrossShare = 0.75;
+
 struct PreparedCloud {
   std::vector<Eigen::Vector3d> pos;
   /// Unit input normals, zero where unknown; empty when the input has none.
@@ -23,8 +27,14 @@ struct PreparedCloud {
   /// enough for its normal to mean anything (edges, corners, thin parts, sparse points).
   std::vector<Eigen::Vector3d> surface_normals;
   std::vector<double> reach2; ///< squared distance to the farthest of the k neighbours
-  double median_reach = 0;    ///< median kNN radius, working units
-  std::vector<int> knn;       ///< k entries per point, nearest first, -1 padded
+  /// Offset along its plane normal from a point to the nearest point of a second sheet within
+  /// its neighbourhood (a plate's other face, a surface close by), whose points its list no
+  /// longer holds; 0 where there is none.
+  std::vector<float> sheet_gap;
+  /// Own-sheet plane normals of the points with a sheet gap but no surface normal, by index.
+  std::vector<std::pair<int, Eigen::Vector3f>> sheet_planes;
+  double median_reach = 0; ///< median kNN radius, working units
+  std::vector<int> knn;    ///< k entries per point, nearest first, -1 padded
   std::vector<int> knn_count;
   int k = 0;
   std::size_t usable_count = 0;
@@ -39,7 +49,50 @@ struct PreparedCloud {
   bool local(int a, int b) const {
     return (pos[a] - pos[b]).squaredNorm() <= std::max(reach2[a], reach2[b]) * (1 + 1e-9);
   }
+  /// An edge a-b joins two sheets when, from an end with a second sheet near it and a plane,
+  /// the other end lies more than kAcrossShare of the gap off that plane: it would cut through
+  /// a plate from face to face. (An edge round the plate's rim reaches half the gap.)
+  bool acrossSheets(int a, int b) const {
+    const auto off = [&](int from, int to) {
+      if (!(sheet_gap[from] > 0)) return false;
+      const Eigen::Vector3d n = sheetNormal(from);
+      return n.squaredNorm() > 0 &&
+             std::abs((pos[to] - pos[from]).dot(n)) > kAcrossShare * sheet_gap[from];
+    };
+    return off(a, b) || off(b, a);
+  }
+  /// The plane normal of the sheet a point lies on: its surface normal, or for a point where
+  /// two sheets meet (which has none) its own sheet's, if known; zero otherwise.
+  Eigen::Vector3d sheetNormal(int p) const {
+    if (surface_normals[p].squaredNorm() > 0) return surface_normals[p];
+    const auto it = std::lower_bound(
+        sheet_planes.begin(), sheet_planes.end(), p,
+        [](const std::pair<int, Eigen::Vector3f>& e, int q) { return e.first < q; });
+    if (it == sheet_planes.end() || it->first != p) return Eigen::Vector3d::Zero();
+    return it->second.cast<double>();
+  }
 };
+
+/// Surface variation lambda0 / (lambda0 + lambda1 + lambda2) below which a neighbourhood counts
+/// as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
+constexpr double kPlanarVariation = 0.05;
+/// A kNN list whose second variance is below this share of the largest lies along a line.
+constexpr double kLinearShare = 0.05;
+
+/// The least-squares plane through p and the points ids[0..count).
+struct PlaneFit {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero(); ///< unit; zero when the points coincide
+  Eigen::Vector3d line = Eigen::Vector3d::Zero();   ///< zero unless linear (kLinearShare)
+  double variation = 1;                             ///< surface variation, as kPlanarVariation
+};
+PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count);
+
+/// Cuts the kNN lists of points whose list spans two close parallel sheets (a thin plate, two
+/// surfaces a few spacings apart) down to the point's own sheet, refilled from a wider search;
+/// only points with no surface normal and no line (`lines`, as from the plane fit) are judged.
+/// Sets sheet_gap and sheet_planes. Returns the points whose lists were cut, whose plane fits
+/// the caller must redo.
+std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vector3d>& lines);
 
 /// Builds the working cloud; sets `message` and returns false when fewer than three distinct
 /// usable points remain, or when `progress` (may be empty; told stage "preparation" between

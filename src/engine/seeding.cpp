@@ -62,25 +62,26 @@ bool Grower::seedTriangleFor(int p, Triangle& seed) {
 // Across a bend between two consistently oriented triangles, each centre lies on the far side
 // of the other's tangent plane for a convex bend and on the near side for a concave one, so
 // (n_t . d)(n_s . d) < 0 whatever the bend; on gentle bends the normals also simply agree.
-double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) const {
+// The triangles are those within the seed's reach in space, not only those on its neighbours:
+// the neighbours of a point on one of two close sheets lie on its own sheet (§1), and the other
+// sheet, meshed already, is what tells the way out.
+double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) {
   const Eigen::Vector3d c = (pos_[seed[0]] + pos_[seed[1]] + pos_[seed[2]]) / 3.0;
+  double reach2 = 0;
+  for (int v : seed) reach2 = std::max(reach2, cloud_.reach2[v]);
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(std::sqrt(reach2));
+  grid_.query(c - half, c + half, nearby_);
   double vote = 0;
-  std::vector<int> seen;
-  for (int v : seed) {
-    const int* nb = cloud_.neighbours(v);
-    for (int s = 0; s < cloud_.neighbourCount(v); ++s)
-      mesh_.forEachEdge(nb[s], [&](int e, int) {
-        const int t = mesh_.edgeTriangle(e, 0);
-        if (std::find(seen.begin(), seen.end(), t) != seen.end()) return;
-        seen.push_back(t);
-        const Triangle& tri = mesh_.triangles()[t];
-        const Eigen::Vector3d d = c - (pos_[tri[0]] + pos_[tri[1]] + pos_[tri[2]]) / 3.0;
-        const double len = d.norm();
-        if (!(len > 0)) return;
-        const Eigen::Vector3d& nt = mesh_.normal(t);
-        const double bend = -(nt.dot(d) / len) * (n.dot(d) / len);
-        vote += (nt.dot(n) + 2.0 * bend) / len;
-      });
+  for (const int t : nearby_) {
+    if (!mesh_.alive(t)) continue;
+    const Triangle& tri = mesh_.triangles()[t];
+    const Eigen::Vector3d d = c - (pos_[tri[0]] + pos_[tri[1]] + pos_[tri[2]]) / 3.0;
+    const double len2 = d.squaredNorm();
+    if (!(len2 > 0) || len2 > reach2) continue;
+    const double len = std::sqrt(len2);
+    const Eigen::Vector3d& nt = mesh_.normal(t);
+    const double bend = -(nt.dot(d) / len) * (n.dot(d) / len);
+    vote += (nt.dot(n) + 2.0 * bend) / len;
   }
   return vote;
 }
@@ -89,7 +90,7 @@ double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) const {
 // seed only; later seeds follow the input normals, else the mesh already grown next to them,
 // else the paper's rule, and a near-vertical seed far from everything points away from the
 // centroid.
-void Grower::orientSeed(Triangle& seed) const {
+void Grower::orientSeed(Triangle& seed) {
   const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
   double vote = 0;
   if (params_.use_input_normals && !cloud_.normals.empty()) {

@@ -152,10 +152,16 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   const bool fill = p.max_hole_edges >= 3;
   if (!grower.cancelled() && fill && grower.reportProgress("holes"))
     r.holes_filled = detail::fillSmallHoles(grower, p.max_hole_edges);
-  // Handles only once holes are closed: loops still open then are tunnels, or holes that
-  // nothing closes (docs/algorithm.md §5).
+  // Edges from face to face of a plate, then handles, only once holes are closed: loops still
+  // open then are rims nothing else can go round, tunnels, or holes that nothing closes
+  // (docs/algorithm.md §5).
+  if (grower.acrossPass() && fill && !grower.cancelled())
+    r.holes_filled += detail::fillSmallHoles(grower, p.max_hole_edges);
   if (grower.tunnelPass() && fill && !grower.cancelled())
     r.holes_filled += detail::fillSmallHoles(grower, p.max_hole_edges);
+  // Points the growth passed over (noise, pleats remeshed) go into the triangles they lie
+  // over, where the rule allows (docs/algorithm.md §6).
+  if (!grower.cancelled()) detail::insertFreePoints(grower);
   if (!grower.cancelled()) grower.retireActiveFront();
   r.times.holes = since(t0);
 

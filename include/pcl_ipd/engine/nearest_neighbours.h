@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <vector>
 
 namespace pcl_ipd {
@@ -32,5 +33,15 @@ bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
 void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
                             const std::vector<char>& usable, const std::vector<int>& queries, int k,
                             std::vector<int>& neighbours);
+
+/// Receives the list of queries[query]: `count` indices, nearest first. Called concurrently from
+/// several threads, once per query, so it must only write what belongs to that query.
+using NeighbourSink = std::function<void(int query, const int* list, int count)>;
+
+/// \brief nearestNeighboursAmong() handing each list to `sink` as it is found, so that no array
+/// of every list is held at once.
+void nearestNeighboursAmong(const std::vector<Eigen::Vector3d>& points,
+                            const std::vector<char>& usable, const std::vector<int>& queries, int k,
+                            const NeighbourSink& sink);
 
 } // namespace pcl_ipd

@@ -153,7 +153,7 @@ TEST(Api, ProgressIsReportedAndCancelLeavesAConsistentPartialMesh) {
   const IpdRun none = reconstruct<pcl::PointXYZ>(cloud, ipd);
   EXPECT_TRUE(ipd.wasCancelled());
   EXPECT_TRUE(none.triangles.empty());
-  for (const std::size_t pass : {0, 1, 2, 3}) {
+  for (const std::size_t pass : {0, 1, 2, 3, 4}) {
     ipd.setProgressCallback([pass](const pcl_ipd::Progress& p) {
       return !(std::string(p.stage) == "preparation" && p.done == pass);
     });

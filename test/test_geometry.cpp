@@ -255,23 +255,36 @@ TEST(Sheets, APlateFourSpacingsThickKeepsEachFaceApart) {
   for (int p = 0; p < static_cast<int>(pts.size()); ++p) {
     if (pts[p].x() < 6 || pts[p].x() > 54 || pts[p].y() < 6 || pts[p].y() > 54) continue;
     ++inner;
+    // Each face's own share of a 30-point list is about 21; a list cut far below that lost it.
     bool own = c.neighbourCount(p) >= 20;
     for (int e = 0; e < c.neighbourCount(p); ++e)
       own = own && pts[c.neighbours(p)[e]].z() == pts[p].z();
     kept_apart += own;
     with_plane += std::abs(c.surface_normals[p].z()) > 0.99 && c.sheet_gap[p] > 0;
   }
-  // Measured 94 %: the rest sit at voids, where p's own face is too sparse to tell.
+  // Measured 94 % and 94 %: the rest sit at voids, where p's own face is too sparse to tell.
+  std::printf("[figures] plate: %d inner points, %d kept apart, %d with plane and gap\n", inner,
+              kept_apart, with_plane);
   EXPECT_GT(kept_apart, 0.9 * inner);
   EXPECT_GT(with_plane, 0.9 * inner);
-  // An edge straight through the plate is across; one along a face is not.
-  int a = -1, b = -1;
-  for (int p = 0; p < static_cast<int>(pts.size()) && (a < 0 || b < 0); ++p)
-    if (c.sheet_gap[p] > 0 && c.surface_normals[p].squaredNorm() > 0) (pts[p].z() == 0 ? a : b) = p;
-  ASSERT_GE(a, 0);
-  ASSERT_GE(b, 0);
-  EXPECT_TRUE(c.acrossSheets(a, b));
-  EXPECT_FALSE(c.acrossSheets(a, c.neighbours(a)[0]));
+}
+
+TEST(Sheets, AnEdgeThroughThePlateIsAcrossOneRoundItsRimIsNot) {
+  // A split point a on the face z = 0, its plane and the gap of 2 to the face z = 2.
+  PreparedCloud c;
+  c.pos = {Vec(0, 0, 0), Vec(0.3, 0.2, 2), Vec(1.5, 0, 1), Vec(1, 0.5, 0)};
+  c.surface_normals = {Vec(0, 0, 1), Vec::Zero(), Vec::Zero(), Vec::Zero()};
+  c.sheet_gap = {2.0f, 0.0f, 0.0f, 0.0f};
+  EXPECT_TRUE(c.acrossSheets(0, 1));  // straight through the plate, 2 off a's plane
+  EXPECT_TRUE(c.acrossSheets(1, 0));  // either way round
+  EXPECT_FALSE(c.acrossSheets(0, 2)); // half the gap off: round the rim
+  EXPECT_FALSE(c.acrossSheets(0, 3)); // along a's own face
+  EXPECT_FALSE(c.acrossSheets(1, 2)); // neither end knows of a second sheet
+  // A point where the sheets meet has no surface normal, but its own sheet's plane counts.
+  c.surface_normals[0] = Vec::Zero();
+  EXPECT_FALSE(c.acrossSheets(0, 1));
+  c.sheet_planes = {{0, Eigen::Vector3f(0, 0, 1)}};
+  EXPECT_TRUE(c.acrossSheets(0, 1));
 }
 
 TEST(Sheets, CreasesAndScanRingsAreNotSheets) {
@@ -292,7 +305,8 @@ TEST(Sheets, CreasesAndScanRingsAreNotSheets) {
     const PreparedCloud c = prepared(*pts);
     int split = 0;
     for (int p = 0; p < static_cast<int>(pts->size()); ++p) split += c.sheet_gap[p] > 0;
-    std::printf("[figures] %zu points, %d split\n", pts->size(), split);
+    // Measured: none on either. A few would only cost those points their second face.
+    std::printf("[figures] %zu points, %d with a sheet gap\n", pts->size(), split);
     EXPECT_LE(split, static_cast<int>(pts->size()) / 100) << pts->size() << " points";
   }
 }

@@ -148,6 +148,20 @@ TEST(NearestNeighbours, AmongASubsetMatchesBruteForceAndTheSinkAgrees) {
   }
 }
 
+TEST(NearestNeighbours, AmongFewerThanKPadsAndTellsTheCount) {
+  const std::vector<Vec> pts{Vec(0, 0, 0), Vec(1, 0, 0), Vec(0, 2, 0), Vec(0, 0, 3), Vec(4, 4, 4)};
+  const std::vector<char> usable{1, 0, 1, 1, 0};
+  const std::vector<int> queries{0, 1, 4};
+  std::vector<int> lists;
+  pcl_ipd::nearestNeighboursAmong(pts, usable, queries, 4, lists);
+  // Point 0 has two usable others, 1 and 4 (not usable themselves) have three.
+  EXPECT_EQ(lists, (std::vector<int>{2, 3, -1, -1, 0, 2, 3, -1, 3, 2, 0, -1}));
+  std::vector<int> counts(queries.size(), -1);
+  pcl_ipd::nearestNeighboursAmong(pts, usable, queries, 4,
+                                  [&](int q, const int*, int count) { counts[q] = count; });
+  EXPECT_EQ(counts, (std::vector<int>{2, 3, 3}));
+}
+
 TEST(NearestNeighbours, CancelStopsAtAChunk) {
   std::vector<Vec> pts(50000);
   for (int i = 0; i < 50000; ++i) pts[i] = Vec(i % 100, i / 100 % 100, i / 10000);

@@ -97,9 +97,10 @@ TEST_P(Shapes, CleanOrientedManifold) {
     // Every shape, the two spheres 3 spacings apart and the plate 4 spacings thick included:
     // its components and genus exactly, so no bridge and no spurious handle, and few holes.
     // Stated tolerances: clean smooth shapes at most one loop (measured 0-1), two for the two
-    // spheres (0-2 over 8 seeds); the cube's creases up to 10 (measured 9); the plate's rim,
-    // 2 spacings in radius, up to 8 (2-5); with 0.1-spacing noise up to 30 (measured 12-28;
-    // the plate 17-25, with one spurious handle in 8 seeds, so its genus is asserted clean).
+    // spheres (0-2 on seeds 1-8 of 12k-point samples); the cube's creases up to 10 (measured
+    // 9); the plate's rim, 2 spacings in radius, up to 8 (2-5); with 0.1-spacing noise up to 30
+    // (measured 12-28; the plate 17-25, and one spurious handle on seeds 1-8, so the noisy
+    // plate may have one handle more than the truth).
     const bool plate = c.name == "thinSlab";
     EXPECT_GT(outward, 0.99) << "orientation";
     EXPECT_EQ(m.components, static_cast<std::size_t>(s.components)) << m.summary();

@@ -303,7 +303,7 @@ void Grower::processEdge(int i, int j) {
       buildRegion(mesh_, pos_, i, j, nij, params_.theta, cos_max_deviation_);
 
   // Candidates: kNN(Pi) and kNN(Pj), plus the front neighbours so that ears can always close.
-  ++mark_now_;
+  nextMark();
   candidates_.clear();
   const auto consider = [&](int g) {
     if (g < 0 || g == i || g == j || g == k || mark_[g] == mark_now_) return;
@@ -371,7 +371,7 @@ bool Grower::admissible(int a, int b, int c, const IndexedTriangle* pending,
   // long edge (across a gap in the sampling) passes under its neighbours. Such a stack is a fold
   // that later leaves holes that nothing can close, or handles. Near a second sheet, a mesh
   // that faces the same way on both has stepped from one to the other, and a triangle that
-  // covers free points cuts across a rim (docs/algorithm.md §4, rules 7-8).
+  // covers free points cuts across a rim (docs/algorithm.md §4, rules 7-9).
   const double gap = std::max({cloud_.sheet_gap[a], cloud_.sheet_gap[b], cloud_.sheet_gap[c]});
   if (gap > 0 && coversFreePoints(a, b, c)) return false;
   return integrity_.clear(a, b, c, pending, kSheetDepth * gap);

@@ -10,6 +10,8 @@
 
 #include <pcl_ipd/engine/triangulate.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <deque>
 #include <utility>
 #include <vector>
@@ -163,8 +165,16 @@ private:
   std::vector<int> part_of_;
   mutable std::vector<int> parent_;
 
+  /// Stamps: mark_[v] == mark_now_ marks v in the current pass. Whoever calls nextMark() ends
+  /// the pass of anyone else: candidate collection finishes before admissible() runs.
   std::vector<std::uint32_t> mark_;
   std::uint32_t mark_now_ = 0;
+  void nextMark() {
+    if (++mark_now_ == 0) { // wrapped: old stamps would read as current
+      std::fill(mark_.begin(), mark_.end(), 0u);
+      mark_now_ = 1;
+    }
+  }
   std::vector<Candidate> candidates_;
   std::vector<int> nearby_; ///< scratch for grid queries
 

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <limits>
 
 namespace pcl_ipd {
 namespace detail {
@@ -202,26 +203,72 @@ bool splitEdgeAt(Grower& g, int t, int s, int p) {
   return replaceTriangles(g, {t, u}, {{a, p, c}, {p, b, c}, {b, p, d}, {p, a, d}});
 }
 
-// A point left out when a pleat was remeshed goes back into the new triangle (id >= first)
-// it lies over, nearest to it along the normal, where it can.
-void reinsert(Grower& g, const std::vector<Eigen::Vector3d>& pos, int p, std::size_t first) {
-  const MeshState& mesh = g.mesh();
+// Of the triangles `candidates`, the one the free point p lies over (seen along its normal),
+// nearest to p along that normal and no farther off its plane than `depth_share` of its longest
+// edge; -1 if none.
+int triangleUnder(const MeshState& mesh, const std::vector<Eigen::Vector3d>& pos, int p,
+                  const std::vector<int>& candidates, double depth_share) {
   int best = -1;
   double best_d = 0;
-  for (std::size_t t = first; t < mesh.triangles().size(); ++t) {
-    if (!mesh.alive(static_cast<int>(t))) continue;
+  for (const int t : candidates) {
+    if (!mesh.alive(t)) continue;
     const Triangle& tri = mesh.triangles()[t];
-    const Eigen::Vector3d n = mesh.normal(static_cast<int>(t));
-    bool inside = true;
-    for (int s = 0; s < 3 && inside; ++s) {
-      const Eigen::Vector3d& a = pos[tri[s]];
-      const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
-      inside = (b - a).cross(pos[p] - a).dot(n) > 0;
+    double size = 0;
+    for (int s = 0; s < 3; ++s) size = std::max(size, (pos[tri[(s + 1) % 3]] - pos[tri[s]]).norm());
+    const double d = depthOver(pos[p], pos[tri[0]], pos[tri[1]], pos[tri[2]], mesh.normal(t), 0.0);
+    if (d <= depth_share * size && (best < 0 || d < best_d)) {
+      best = t;
+      best_d = d;
     }
-    const double d = std::abs((pos[p] - pos[tri[0]]).dot(n));
-    if (inside && (best < 0 || d < best_d)) best = static_cast<int>(t), best_d = d;
   }
-  if (best >= 0) splitAt(g, best, p);
+  return best;
+}
+
+// The live triangle with the vertices of `tri`, in its winding; -1 if there is none.
+int liveTriangle(const MeshState& mesh, const Triangle& tri) {
+  const int e = mesh.findEdge(tri[0], tri[1]);
+  for (int side = 0; e >= 0 && side < 2; ++side) {
+    const int t = mesh.edgeTriangle(e, side);
+    if (t >= 0 && mesh.alive(t) && mesh.triangles()[t] == tri) return t;
+  }
+  return -1;
+}
+
+// Puts the free point p into triangle t, which it lies over: through the nearest edge when p is
+// near one (splitting t alone would leave a sliver standing on that edge), else into t alone.
+bool putInto(Grower& g, int t, int p) {
+  const MeshState& mesh = g.mesh();
+  const auto& pos = g.positions();
+  const Triangle tri = mesh.triangles()[t];
+  const Eigen::Vector3d n = mesh.normal(t);
+  const double area = (pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]).dot(n);
+  int edge = -1;
+  double weakest = kEdgeWeight;
+  for (int s = 0; s < 3; ++s) {
+    const Eigen::Vector3d& a = pos[tri[s]];
+    const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
+    const double weight = (b - a).cross(pos[p] - a).dot(n) / area; // of the corner opposite
+    if (weight < weakest) {
+      weakest = weight;
+      edge = s;
+    }
+  }
+  if (edge >= 0 && splitEdgeAt(g, t, edge, p)) return true;
+  // A refused edge split puts t back under a new id.
+  const int again = liveTriangle(mesh, tri);
+  return again >= 0 && splitAt(g, again, p);
+}
+
+// A point left out when a pleat was remeshed goes back into the new triangle (id >= first) it
+// lies over, where it can.
+void reinsert(Grower& g, int p, std::size_t first) {
+  const MeshState& mesh = g.mesh();
+  std::vector<int> fresh;
+  for (std::size_t t = first; t < mesh.triangles().size(); ++t)
+    fresh.push_back(static_cast<int>(t));
+  const int t =
+      triangleUnder(mesh, g.positions(), p, fresh, std::numeric_limits<double>::infinity());
+  if (t >= 0) putInto(g, t, p);
 }
 
 // A small loop whose own triangle would stand across the surface sits in a pleat of the mesh
@@ -246,7 +293,7 @@ bool closeByReplacingRing(Grower& g, const std::vector<Eigen::Vector3d>& pos,
       closeLoop(g, pos, wider)) {
     for (const Triangle& t : removed)
       for (int v : t)
-        if (mesh.kind(v) == VertexKind::Free) reinsert(g, pos, v, before);
+        if (mesh.kind(v) == VertexKind::Free) reinsert(g, v, before);
     return true;
   }
   if (mesh.triangles().size() != before) return false; // part of it went in: a valid mesh
@@ -275,43 +322,8 @@ std::size_t insertFreePoints(Grower& grower) {
           if (t >= 0 && std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
         }
       });
-    int best = -1;
-    double best_d = 0;
-    for (const int t : near) {
-      if (!mesh.alive(t)) continue;
-      const Triangle& tri = mesh.triangles()[t];
-      const Eigen::Vector3d n = mesh.normal(t);
-      bool inside = true;
-      double size = 0;
-      for (int s = 0; s < 3 && inside; ++s) {
-        const Eigen::Vector3d& a = pos[tri[s]];
-        const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
-        inside = (b - a).cross(pos[p] - a).dot(n) > 0;
-        size = std::max(size, (b - a).norm());
-      }
-      const double d = std::abs((pos[p] - pos[tri[0]]).dot(n));
-      if (inside && d <= kInsertDepth * size && (best < 0 || d < best_d)) {
-        best = t;
-        best_d = d;
-      }
-    }
-    if (best < 0) continue;
-    // Near an edge (the opposite corner's barycentric weight small), that edge is split.
-    const Triangle& tri = mesh.triangles()[best];
-    const Eigen::Vector3d n = mesh.normal(best);
-    const double area = (pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]).dot(n);
-    int edge = -1;
-    double weakest = kEdgeWeight;
-    for (int s = 0; s < 3; ++s) {
-      const Eigen::Vector3d& a = pos[tri[s]];
-      const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
-      const double weight = (b - a).cross(pos[p] - a).dot(n) / area;
-      if (weight < weakest) {
-        weakest = weight;
-        edge = s;
-      }
-    }
-    if ((edge >= 0 && splitEdgeAt(grower, best, edge, p)) || splitAt(grower, best, p)) ++inserted;
+    const int t = triangleUnder(mesh, pos, p, near, kInsertDepth);
+    if (t >= 0 && putInto(grower, t, p)) ++inserted;
   }
   return inserted;
 }

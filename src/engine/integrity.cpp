@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pcl_ipd {
 namespace detail {
@@ -266,6 +267,21 @@ bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra,
     if (boxes_meet && trianglesConflict(t, other)) return false;
   }
   return true;
+}
+
+double depthOver(const Vec& q, const Vec& a, const Vec& b, const Vec& c, const Vec& n,
+                 double margin) {
+  const double area = (b - a).cross(c - a).dot(n);
+  if (!(area > 0)) return std::numeric_limits<double>::infinity();
+  // Each weight is that of the corner opposite the edge, from the signed area q makes with it.
+  const Vec* corner[3] = {&a, &b, &c};
+  for (int s = 0; s < 3; ++s) {
+    const Vec& u = *corner[s];
+    const Vec& v = *corner[(s + 1) % 3];
+    if (!((v - u).cross(q - u).dot(n) > margin * area))
+      return std::numeric_limits<double>::infinity();
+  }
+  return std::abs((q - a).dot(n));
 }
 
 IndexedTriangle IntegrityChecker::make(int a, int b, int c) const {

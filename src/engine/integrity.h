@@ -30,6 +30,12 @@ bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u);
 bool foldAllowed(const Eigen::Vector3d& s, const Eigen::Vector3d& t, const Eigen::Vector3d& n,
                  const Eigen::Vector3d& x, double cos_max);
 
+/// How far q lies off the plane of triangle (a, b, c), whose unit normal is n, when q seen
+/// along n lies inside the triangle with each barycentric weight above `margin`; infinity
+/// otherwise (and for a degenerate triangle).
+double depthOver(const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const Eigen::Vector3d& c, const Eigen::Vector3d& n, double margin);
+
 /// Tests planned triangles against the mesh through the triangle grid.
 class IntegrityChecker {
 public:

@@ -127,7 +127,7 @@ Fit fitNeighbourhood(const PreparedCloud& c, int p) {
   const int m = c.neighbourCount(p);
   if (m < 5) return fit;
   const PlaneFit plane = planeThrough(c, p, c.neighbours(p), m);
-  if (plane.variation <= kPlanarVariation) fit.normal = plane.normal;
+  if (plane.planar()) fit.normal = plane.normal;
   fit.line = plane.line;
   return fit;
 }
@@ -140,9 +140,7 @@ double pseudoAngle(double x, double y) {
 }
 
 // Whether the neighbours of p leave an empty sector wider than 90 degrees around it, seen along
-// the plane normal n. Sorted by pseudo-angle, the neighbours' directions are in angular order;
-// a step from a to b is wider than 90 degrees unless b lies in a's counter-clockwise quadrant.
-// `dirs` is scratch space.
+// the plane normal n. `dirs` is scratch space.
 bool onRim(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
            std::vector<std::pair<double, Eigen::Vector2d>>& dirs) {
   const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
@@ -151,17 +149,9 @@ bool onRim(const PreparedCloud& c, int p, const Eigen::Vector3d& n,
   for (int e = 0; e < c.neighbourCount(p); ++e) {
     const Eigen::Vector3d d = c.pos[nb[e]] - c.pos[p];
     const Eigen::Vector2d q(d.dot(u), d.dot(w));
-    if (q.squaredNorm() > 0) dirs.push_back({pseudoAngle(q.x(), q.y()), q});
+    if (q.squaredNorm() > 0) dirs.push_back({0.0, q});
   }
-  if (dirs.size() < 2) return true;
-  std::sort(dirs.begin(), dirs.end(),
-            [](const auto& x, const auto& y) { return x.first < y.first; });
-  for (std::size_t a = 0; a < dirs.size(); ++a) {
-    const Eigen::Vector2d& x = dirs[a].second;
-    const Eigen::Vector2d& y = dirs[(a + 1) % dirs.size()].second;
-    if (x.x() * y.y() - x.y() * y.x() < 0 || x.dot(y) < 0) return true;
-  }
-  return false;
+  return emptySectorWider(dirs, 0.0);
 }
 
 // A kNN list along a line (the points of one scan line or LiDAR ring are far closer to each
@@ -208,6 +198,22 @@ std::vector<int> balanceLinearLists(PreparedCloud& c, const std::vector<Eigen::V
 
 } // namespace
 
+// Sorted by pseudo-angle, the directions are in angular order; the step from x to the next, y,
+// is wider than the limit when y lies clockwise of x or beyond the limit's cosine from it.
+bool emptySectorWider(std::vector<std::pair<double, Eigen::Vector2d>>& dirs, double cos_limit) {
+  if (dirs.size() < 2) return true;
+  for (auto& d : dirs) d.first = pseudoAngle(d.second.x(), d.second.y());
+  std::sort(dirs.begin(), dirs.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t a = 0; a < dirs.size(); ++a) {
+    const Eigen::Vector2d& x = dirs[a].second;
+    const Eigen::Vector2d& y = dirs[(a + 1) % dirs.size()].second;
+    if (x.x() * y.y() - x.y() * y.x() < 0 || x.dot(y) < cos_limit * x.norm() * y.norm())
+      return true;
+  }
+  return false;
+}
+
 PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count) {
   PlaneFit plane;
   Eigen::Vector3d mean = c.pos[p];
@@ -237,7 +243,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     Progress pr;
     pr.stage = "preparation";
     pr.done = pass;
-    pr.total = 4;
+    pr.total = 5;
     if (progress(pr)) return false;
     if (cancelled) *cancelled = true;
     message = "cancelled by the progress callback; the mesh is empty";
@@ -386,6 +392,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   };
   // Lists that span two close sheets are cut down to the point's own (sheets.cpp).
   refit(separateSheets(out, lines));
+  if (stop(3)) return false;
   refit(balanceLinearLists(out, lines));
   out.reach2.assign(n, 0.0);
   for (int p = 0; p < n; ++p)
@@ -400,7 +407,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
     out.median_reach = std::sqrt(*mid);
   }
 
-  if (stop(3)) return false;
+  if (stop(4)) return false;
   // Rims of gaps reach twice as far (see kRimReach). Decided on the kNN reach of every point
   // before any grows, so the result does not depend on the order or the thread count.
   std::vector<char> rim(n, 0);

@@ -12,12 +12,12 @@
 namespace pcl_ipd {
 namespace detail {
 
-/// The point set as the growth sees it. Coordinates are centred on the points' per-axis median
-/// and scaled so that the median nearest-neighbour spacing is 1: every tolerance below is then
-/// relative to the sampling, whatever the cloud's offset, unit or outliers.
 /// See PreparedCloud::acrossSheets.
 constexpr double kAcrossShare = 0.75;
 
+/// The point set as the growth sees it. Coordinates are centred on the points' per-axis median
+/// and scaled so that the median nearest-neighbour spacing is 1: every tolerance below is then
+/// relative to the sampling, whatever the cloud's offset, unit or outliers.
 struct PreparedCloud {
   std::vector<Eigen::Vector3d> pos;
   /// Unit input normals, zero where unknown; empty when the input has none.
@@ -31,7 +31,8 @@ struct PreparedCloud {
   /// its neighbourhood (a plate's other face, a surface close by), whose points its list no
   /// longer holds; 0 where there is none.
   std::vector<float> sheet_gap;
-  /// Own-sheet plane normals of the points with a sheet gap but no surface normal, by index.
+  /// Own-sheet plane normals of the points with a sheet gap, sorted by index: for those whose
+  /// surface normal is unknown (where the sheets meet, or a split point whose refit fails).
   std::vector<std::pair<int, Eigen::Vector3f>> sheet_planes;
   double median_reach = 0; ///< median kNN radius, working units
   std::vector<int> knn;    ///< k entries per point, nearest first, -1 padded
@@ -84,8 +85,13 @@ struct PlaneFit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero(); ///< unit; zero when the points coincide
   Eigen::Vector3d line = Eigen::Vector3d::Zero();   ///< zero unless linear (kLinearShare)
   double variation = 1;                             ///< surface variation, as kPlanarVariation
+  bool planar() const { return variation <= kPlanarVariation; }
 };
 PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count);
+
+/// Whether directions in a plane (none zero) leave an empty sector wider than the angle whose
+/// cosine is `cos_limit` (at most 180 degrees). `dirs` is sorted in place.
+bool emptySectorWider(std::vector<std::pair<double, Eigen::Vector2d>>& dirs, double cos_limit);
 
 /// Cuts the kNN lists of points whose list spans two close parallel sheets (a thin plate, two
 /// surfaces a few spacings apart) down to the point's own sheet, refilled from a wider search;

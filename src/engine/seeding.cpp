@@ -37,7 +37,7 @@ bool Grower::seedTriangleFor(int p, Triangle& seed) {
   if (q == -1 || 2 * free_count < count) return false;
 
   // Paper §III.A step 3: R from kNN(P) and kNN(Q) minimising E0.
-  ++mark_now_;
+  nextMark();
   candidates_.clear();
   const auto consider = [&](int r) {
     if (r == p || r == q || mark_[r] == mark_now_) return;
@@ -49,8 +49,9 @@ bool Grower::seedTriangleFor(int p, Triangle& seed) {
   const int* nq = cloud_.neighbours(q);
   for (int e = 0; e < cloud_.neighbourCount(q); ++e) consider(nq[e]);
   std::sort(candidates_.begin(), candidates_.end());
+  // The seed obeys the rule every triangle obeys (docs/algorithm.md §4).
   for (const Candidate& c : candidates_) {
-    if (!integrity_.fits(p, q, c.index)) continue;
+    if (!admissible(p, q, c.index)) continue;
     seed = {p, q, c.index};
     orientSeed(seed);
     return true;

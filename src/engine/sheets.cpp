@@ -16,10 +16,9 @@ namespace pcl_ipd {
 namespace detail {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Lists shorter than this are too short to hold two sheets.
+// Lists shorter than this are too short to tell two sheets apart.
 constexpr int kMinList = 12;
 // p's own sheet's plane is found among the planes through p and two of its this many nearest
 // neighbours...
@@ -28,7 +27,8 @@ constexpr int kTrials = 10;
 // spacing is 1).
 constexpr double kInlier = 0.5;
 // Sorted by offset along that plane's normal, the list splits where two offsets are at least
-// this far apart: noise of 0.3 spacings still leaves sheets 4 spacings apart split.
+// this far apart. Sheets 4 spacings apart with 0.1 spacings of noise still split; with 0.3 and
+// more, the gap fills in (measured: a random plate then keeps about a thousand holes).
 constexpr double kGap = 1.0;
 // p's own sheet then holds at least this many of its points (p included).
 constexpr int kMinOwn = 6;
@@ -45,10 +45,10 @@ constexpr double kSpread = 0.1;
 // The second sheet is nearer than this many times the RMS distance of p's own sheet's points:
 // farther off, it is another part of the scene (a wall above a sparse ring of ground).
 constexpr double kNear = 1.5;
-// p's own sheet surrounds it, leaving no empty sector wider than this: a LiDAR ring round a
-// pole is a flat curve, and the rings above and below it look like sheets, but along a curve
-// the neighbours lie on two sides only.
-constexpr double kEmptySector = 0.75 * kPi;
+// p's own sheet surrounds it, leaving no empty sector wider than 135 degrees (this is its
+// cosine): a LiDAR ring round a pole is a flat curve, and the rings above and below it look
+// like sheets, but along a curve the neighbours lie on two sides only.
+constexpr double kEmptySectorCos = -0.7071067811865476;
 // Points where the sheets meet (a plate's rim) inherit the gap of their split neighbours over
 // this many rounds, where at least a third of their list has one.
 constexpr int kInheritRounds = 2;
@@ -62,8 +62,12 @@ struct Band {
 struct Scratch {
   std::vector<std::pair<double, int>> offsets; ///< (offset, point), p itself as -1
   std::vector<int> ids;
-  std::vector<double> angles;
+  std::vector<std::pair<double, Eigen::Vector2d>> dirs;
 };
+
+bool onPlane(const PreparedCloud& c, int p, int q, const Eigen::Vector3d& n) {
+  return std::abs((c.pos[q] - c.pos[p]).dot(n)) < kInlier;
+}
 
 // Of the planes through p and two of its nearest neighbours, the one nearest to the most listed
 // points (p's own sheet holds most of them; a plane fit to the whole list would tilt towards the
@@ -81,7 +85,7 @@ int bestPlaneThrough(const PreparedCloud& c, int p, Eigen::Vector3d& n) {
       if (!(len > 0.1 * da.norm() * db.norm())) continue; // within ~6 degrees of a line
       const Eigen::Vector3d trial = cross / len;
       int count = 0;
-      for (int e = 0; e < m; ++e) count += std::abs((c.pos[nb[e]] - c.pos[p]).dot(trial)) < kInlier;
+      for (int e = 0; e < m; ++e) count += onPlane(c, p, nb[e], trial);
       if (count > best) {
         best = count;
         n = trial;
@@ -174,18 +178,13 @@ bool splitAlong(const PreparedCloud& c, int p, const Eigen::Vector3d& n, Scratch
       std::min(a > 0 ? -t[a - 1].first : kInf, b + 1 < size ? t[b + 1].first : kInf);
   if (nearest > kNear * std::sqrt(radius2 / (b + 1 - a))) return false;
 
-  auto& angles = s.angles;
-  angles.clear();
+  auto& dirs = s.dirs;
+  dirs.clear();
   for (int e = a; e <= b; ++e) {
     const Eigen::Vector2d v = seen(e);
-    if (v.squaredNorm() > 0) angles.push_back(std::atan2(v.y(), v.x()));
+    if (v.squaredNorm() > 0) dirs.push_back({0.0, v});
   }
-  if (angles.size() < 3) return false;
-  std::sort(angles.begin(), angles.end());
-  double widest = angles.front() + 2 * kPi - angles.back();
-  for (std::size_t e = 1; e < angles.size(); ++e)
-    widest = std::max(widest, angles[e] - angles[e - 1]);
-  if (widest > kEmptySector) return false;
+  if (emptySectorWider(dirs, kEmptySectorCos)) return false;
 
   band.normal = n;
   band.lo = a > 0 ? 0.5 * (t[a - 1].first + t[a].first) : -kInf;
@@ -232,7 +231,8 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
     if (split[p]) rebuilt.push_back(p);
   if (rebuilt.empty()) return rebuilt;
 
-  // The lists are rebuilt from a wider search, keeping the points of p's own sheet.
+  // The lists are rebuilt from a wider search, keeping the points of p's own sheet: twice k,
+  // since up to half of the nearest lie on the other sheet.
   const int k = c.k;
   nearestNeighboursAmong(c.pos, c.usable, rebuilt, 2 * k, [&](int q, const int* w, int found) {
     const int p = rebuilt[q];
@@ -261,7 +261,7 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
       const int* nb = c.neighbours(p);
       for (int e = 0; e < c.neighbourCount(p); ++e)
         if (c.sheet_gap[nb[e]] > 0) gaps.push_back(c.sheet_gap[nb[e]]);
-      if (3 * static_cast<int>(gaps.size()) < c.neighbourCount(p)) continue;
+      if (gaps.empty() || 3 * static_cast<int>(gaps.size()) < c.neighbourCount(p)) continue;
       const auto mid = gaps.begin() + gaps.size() / 2;
       std::nth_element(gaps.begin(), mid, gaps.end());
       next[p] = *mid;
@@ -273,8 +273,10 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
   // Where most of their list lies on their own sheet, that sheet's plane tells which edges would
   // cut through the plate from face to face (PreparedCloud::acrossSheets). It is kept apart
   // from their surface normal: the rules that keep triangles along the surface need a plane
-  // that fits the whole neighbourhood, and at a rim none does.
+  // that fits the whole neighbourhood, and at a rim none does. Split points keep their band's
+  // plane too, for when the refit of their cut list is not planar.
   std::vector<Eigen::Vector3d> planes(n, Eigen::Vector3d::Zero());
+  for (const int p : rebuilt) planes[p] = bands[p].normal;
 #ifdef _OPENMP
 #pragma omp parallel
 #endif
@@ -291,9 +293,9 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
       if (2 * bestPlaneThrough(c, p, plane) < m) continue;
       ids.clear();
       for (int e = 0; e < m; ++e)
-        if (std::abs((c.pos[nb[e]] - c.pos[p]).dot(plane)) < kInlier) ids.push_back(nb[e]);
+        if (onPlane(c, p, nb[e], plane)) ids.push_back(nb[e]);
       const PlaneFit fit = planeThrough(c, p, ids.data(), static_cast<int>(ids.size()));
-      if (fit.variation <= kPlanarVariation) planes[p] = fit.normal;
+      if (fit.planar()) planes[p] = fit.normal;
     }
   }
   for (int p = 0; p < n; ++p)

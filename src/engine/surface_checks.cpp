@@ -26,28 +26,19 @@ bool Grower::alongSurface(int a, int b, int c) const {
 // triangle along the surface leaves the points ahead of the front beside it.
 bool Grower::coversFreePoints(int a, int b, int c) {
   const Eigen::Vector3d n = triangleNormal(a, b, c);
-  const Eigen::Vector3d& pa = pos_[a];
-  const Eigen::Vector3d ab = pos_[b] - pa, ac = pos_[c] - pa;
-  const double size =
-      std::sqrt(std::max({ab.squaredNorm(), ac.squaredNorm(), (pos_[c] - pos_[b]).squaredNorm()}));
-  // Barycentric coordinates of a point's projection, from the plane's 2 x 2 Gram system.
-  const double d00 = ab.dot(ab), d01 = ab.dot(ac), d11 = ac.dot(ac);
-  const double det = d00 * d11 - d01 * d01;
-  if (!(det > 0)) return false;
-  ++mark_now_;
-  for (int v : {a, b, c}) mark_[v] = mark_now_;
-  for (int v : {a, b, c}) {
+  double size = 0;
+  const Triangle t = {a, b, c};
+  for (int s = 0; s < 3; ++s) size = std::max(size, (pos_[t[(s + 1) % 3]] - pos_[t[s]]).norm());
+  nextMark();
+  for (int v : t) mark_[v] = mark_now_;
+  for (int v : t) {
     const int* nb = cloud_.neighbours(v);
     for (int e = 0; e < cloud_.neighbourCount(v); ++e) {
       const int q = nb[e];
       if (mark_[q] == mark_now_) continue;
       mark_[q] = mark_now_;
-      if (mesh_.kind(q) != VertexKind::Free) continue;
-      const Eigen::Vector3d d = pos_[q] - pa;
-      if (std::abs(d.dot(n)) >= kCoverDepth * size) continue;
-      const double x = d.dot(ab), y = d.dot(ac);
-      const double beta = (d11 * x - d01 * y) / det, gamma = (d00 * y - d01 * x) / det;
-      if (beta > kCoverMargin && gamma > kCoverMargin && beta + gamma < 1 - kCoverMargin)
+      if (mesh_.kind(q) == VertexKind::Free &&
+          depthOver(pos_[q], pos_[a], pos_[b], pos_[c], n, kCoverMargin) < kCoverDepth * size)
         return true;
     }
   }

@@ -154,7 +154,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
     r.holes_filled = detail::fillSmallHoles(grower, p.max_hole_edges);
   // Edges from face to face of a plate, then handles, only once holes are closed: loops still
   // open then are rims nothing else can go round, tunnels, or holes that nothing closes
-  // (docs/algorithm.md §5).
+  // (docs/algorithm.md §5-6).
   if (grower.acrossPass() && fill && !grower.cancelled())
     r.holes_filled += detail::fillSmallHoles(grower, p.max_hole_edges);
   if (grower.tunnelPass() && fill && !grower.cancelled())

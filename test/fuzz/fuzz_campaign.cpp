@@ -50,6 +50,18 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
+// Whether process pid has a handler installed for signal sig (Linux: SigCgt in /proc).
+bool catches(pid_t pid, int sig) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("SigCgt:", 0) == 0) {
+      const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+      return (mask >> (sig - 1)) & 1ULL;
+    }
+  return false;
+}
+
 Outcome runCase(const std::string& program, const pcl_ipd_fuzz::Case& c, const std::string& out,
                 const std::string& log, double limit, std::uint64_t memory_mib) {
   std::vector<std::string> argv = {program, c.input, out, "-q"};
@@ -80,7 +92,9 @@ Outcome runCase(const std::string& program, const pcl_ipd_fuzz::Case& c, const s
     const pid_t done = waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
     const double t = std::chrono::duration<double>(Clock::now() - start).count();
-    if (c.signal && !signalled && t >= c.signal_delay) {
+    // Not before the program catches the signal: under the sanitizers its start-up can outlast
+    // the delay, and a signal that early ends it the default way, which is no finding.
+    if (c.signal && !signalled && t >= c.signal_delay && catches(pid, c.signal)) {
       kill(pid, c.signal);
       signalled = true;
       signal_time = Clock::now();

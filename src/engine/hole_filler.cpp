@@ -240,19 +240,11 @@ bool putInto(Grower& g, int t, int p) {
   const MeshState& mesh = g.mesh();
   const auto& pos = g.positions();
   const Triangle tri = mesh.triangles()[t];
-  const Eigen::Vector3d n = mesh.normal(t);
-  const double area = (pos[tri[1]] - pos[tri[0]]).cross(pos[tri[2]] - pos[tri[0]]).dot(n);
+  Eigen::Vector3d weights;
   int edge = -1;
-  double weakest = kEdgeWeight;
-  for (int s = 0; s < 3; ++s) {
-    const Eigen::Vector3d& a = pos[tri[s]];
-    const Eigen::Vector3d& b = pos[tri[(s + 1) % 3]];
-    const double weight = (b - a).cross(pos[p] - a).dot(n) / area; // of the corner opposite
-    if (weight < weakest) {
-      weakest = weight;
-      edge = s;
-    }
-  }
+  if (edgeWeights(pos[p], pos[tri[0]], pos[tri[1]], pos[tri[2]], mesh.normal(t), weights) &&
+      weights.minCoeff(&edge) >= kEdgeWeight)
+    edge = -1;
   if (edge >= 0 && splitEdgeAt(g, t, edge, p)) return true;
   // A refused edge split puts t back under a new id.
   const int again = liveTriangle(mesh, tri);

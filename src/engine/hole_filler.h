@@ -17,7 +17,8 @@ std::vector<std::vector<int>> frontLoops(const MeshState& mesh);
 std::size_t fillSmallHoles(Grower& grower, int max_edges);
 
 /// Puts each point the growth left free into the triangle it lies over (near that triangle's
-/// plane), by splitting it into three where those obey the same rule; returns how many went in.
+/// plane), by splitting that triangle into three, or the edge the point lies near and both its
+/// triangles into four, where the new triangles obey the same rule; returns how many went in.
 std::size_t insertFreePoints(Grower& grower);
 
 } // namespace detail

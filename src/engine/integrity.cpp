@@ -269,18 +269,25 @@ bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra,
   return true;
 }
 
-double depthOver(const Vec& q, const Vec& a, const Vec& b, const Vec& c, const Vec& n,
-                 double margin) {
+bool edgeWeights(const Vec& q, const Vec& a, const Vec& b, const Vec& c, const Vec& n,
+                 Vec& weights) {
   const double area = (b - a).cross(c - a).dot(n);
-  if (!(area > 0)) return std::numeric_limits<double>::infinity();
-  // Each weight is that of the corner opposite the edge, from the signed area q makes with it.
+  if (!(area > 0)) return false;
+  // The weight of the corner opposite an edge is the signed area q makes with that edge.
   const Vec* corner[3] = {&a, &b, &c};
   for (int s = 0; s < 3; ++s) {
     const Vec& u = *corner[s];
     const Vec& v = *corner[(s + 1) % 3];
-    if (!((v - u).cross(q - u).dot(n) > margin * area))
-      return std::numeric_limits<double>::infinity();
+    weights[s] = (v - u).cross(q - u).dot(n) / area;
   }
+  return true;
+}
+
+double depthOver(const Vec& q, const Vec& a, const Vec& b, const Vec& c, const Vec& n,
+                 double margin) {
+  Vec weights;
+  if (!edgeWeights(q, a, b, c, n, weights) || !(weights.minCoeff() > margin))
+    return std::numeric_limits<double>::infinity();
   return std::abs((q - a).dot(n));
 }
 

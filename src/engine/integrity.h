@@ -30,6 +30,11 @@ bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u);
 bool foldAllowed(const Eigen::Vector3d& s, const Eigen::Vector3d& t, const Eigen::Vector3d& n,
                  const Eigen::Vector3d& x, double cos_max);
 
+/// Barycentric weights of q seen along n (the unit normal of triangle (a, b, c)): weights[s] is
+/// that of the corner opposite edge s -> s+1. False for a degenerate triangle.
+bool edgeWeights(const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const Eigen::Vector3d& c, const Eigen::Vector3d& n, Eigen::Vector3d& weights);
+
 /// How far q lies off the plane of triangle (a, b, c), whose unit normal is n, when q seen
 /// along n lies inside the triangle with each barycentric weight above `margin`; infinity
 /// otherwise (and for a degenerate triangle).

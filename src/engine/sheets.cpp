@@ -212,23 +212,33 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
   const int n = static_cast<int>(c.pos.size());
   c.sheet_gap.assign(n, 0.0f);
   c.sheet_planes.clear();
-  std::vector<Band> bands(n);
-  std::vector<char> split(n, 0);
+  // Most clouds have few split points: bands are kept for those only, gathered per thread and
+  // put in point order, so the result does not depend on the thread count.
+  std::vector<std::pair<int, Band>> split;
 #ifdef _OPENMP
 #pragma omp parallel
 #endif
   {
     Scratch s;
+    std::vector<std::pair<int, Band>> mine;
+    Band band;
 #ifdef _OPENMP
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
 #endif
     for (int p = 0; p < n; ++p)
-      if (c.usable[p] && c.surface_normals[p].squaredNorm() == 0 && lines[p].squaredNorm() == 0)
-        split[p] = ownSheet(c, p, s, bands[p]);
+      if (c.usable[p] && c.surface_normals[p].squaredNorm() == 0 && lines[p].squaredNorm() == 0 &&
+          ownSheet(c, p, s, band))
+        mine.push_back({p, band});
+#ifdef _OPENMP
+#pragma omp critical
+#endif
+    split.insert(split.end(), mine.begin(), mine.end());
   }
+  std::sort(split.begin(), split.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
   std::vector<int> rebuilt;
-  for (int p = 0; p < n; ++p)
-    if (split[p]) rebuilt.push_back(p);
+  rebuilt.reserve(split.size());
+  for (const auto& f : split) rebuilt.push_back(f.first);
   if (rebuilt.empty()) return rebuilt;
 
   // The lists are rebuilt from a wider search, keeping the points of p's own sheet: twice k,
@@ -236,7 +246,7 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
   const int k = c.k;
   nearestNeighboursAmong(c.pos, c.usable, rebuilt, 2 * k, [&](int q, const int* w, int found) {
     const int p = rebuilt[q];
-    const Band& band = bands[p];
+    const Band& band = split[q].second;
     c.sheet_gap[p] = static_cast<float>(band.gap);
     int* dst = c.knn.data() + static_cast<std::size_t>(p) * k;
     int m = 0;
@@ -276,7 +286,7 @@ std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vecto
   // that fits the whole neighbourhood, and at a rim none does. Split points keep their band's
   // plane too, for when the refit of their cut list is not planar.
   std::vector<Eigen::Vector3d> planes(n, Eigen::Vector3d::Zero());
-  for (const int p : rebuilt) planes[p] = bands[p].normal;
+  for (const auto& f : split) planes[f.first] = f.second.normal;
 #ifdef _OPENMP
 #pragma omp parallel
 #endif

@@ -26,6 +26,7 @@ pcl_ipd_add_test(test_api test_api.cpp test_header_only.cpp)
 target_link_libraries(test_api PRIVATE FLANN::FLANN)
 pcl_ipd_add_test(test_bad_input test_bad_input.cpp)
 pcl_ipd_add_test(test_shapes test_shapes.cpp)
+pcl_ipd_add_test(test_resume test_resume.cpp)
 pcl_ipd_add_test(test_datasets test_datasets.cpp)
 # The datasets test reads PLY/PCD through PCL's io module.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)

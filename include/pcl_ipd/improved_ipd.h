@@ -102,6 +102,22 @@ public:
    * false from it to cancel (a consistent partial mesh results). */
   void setProgressCallback(pcl_ipd::ProgressCallback callback) { progress_ = std::move(callback); }
 
+  /** \brief Resume growth from these triangles instead of starting afresh: each indexes three
+   * points of the input cloud (within setIndices(), if given), counter-clockwise about the
+   * outward normal. Growth continues from their boundary edges into the points they do not use
+   * and seeds new components where it cannot reach; the triangles stay as they are and come
+   * first in the output, in this order. They must form an oriented edge- and vertex-manifold
+   * mesh without degenerate (see setMinimumTriangleAngle()) or intersecting triangles, else
+   * reconstruct() fails with an error. To add a scan to a finished mesh, append its points to
+   * the cloud and pass the mesh here (docs/algorithm.md §7). An empty vector starts afresh.
+   * \param[in] trusted the polygons are an earlier result of this class on these points: their
+   * test against each other, most of the cost of resuming a large mesh, is skipped. */
+  void setInitialPolygons(const std::vector<pcl::Vertices>& polygons, bool trusted = false) {
+    initial_polygons_ = polygons;
+    initial_trusted_ = trusted;
+  }
+  const std::vector<pcl::Vertices>& getInitialPolygons() const { return initial_polygons_; }
+
   /** \brief Receives every growth event, with indices into the input cloud (may be null). */
   void setGrowthObserver(pcl_ipd::GrowthObserver* observer) { observer_ = observer; }
 
@@ -135,6 +151,8 @@ private:
   pcl_ipd::Parameters params_;
   pcl_ipd::ProgressCallback progress_;
   pcl_ipd::GrowthObserver* observer_ = nullptr;
+  std::vector<pcl::Vertices> initial_polygons_;
+  bool initial_trusted_ = false;
 
   pcl::Indices usable_; ///< cloud indices of the finite points among indices_
   std::vector<int> point_states_;

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace pcl_ipd {
 namespace detail {
@@ -125,21 +126,70 @@ bool Grower::joinsTwoLoops(int i, int g) const {
 // handles wait for the tunnel pass, when the growth has stopped everywhere; the loops a real
 // tunnel leaves then face each other across it, and both run round its cross-section, while
 // what a sphere leaves are short holes.
+// The rims of a strip that growth could not cross from either side (where a scan meets the
+// mesh it was added to, or where blocks meet: docs/algorithm.md §7) join as well, whatever
+// their shape: the strip is the handle the surface has.
 bool Grower::tunnelAllowed(int i, int g) const {
   return tunnel_pass_ && !loopShorterThan(i, params_.min_tunnel_edges) &&
-         !loopShorterThan(g, params_.min_tunnel_edges) && roundTunnel(i) && roundTunnel(g);
+         !loopShorterThan(g, params_.min_tunnel_edges) &&
+         ((roundTunnel(i) && roundTunnel(g)) || stripBetween(i, g));
 }
 
-// A hole is a loop round missing surface: the plane that best fits it lies along the surface,
-// so the mesh at the loop faces along that plane's normal. A loop round a tunnel lies across
-// the surface: the mesh at it faces away from the tunnel's axis, across the plane's normal.
-bool Grower::roundTunnel(int v) const {
+std::vector<int> Grower::loopFrom(int v) const {
   std::vector<int> loop;
   for (int x = v; x >= 0 && static_cast<int>(loop.size()) < kMaxLoopWalk;) {
     loop.push_back(x);
     x = mesh_.frontOut(x);
     if (x == v) break;
   }
+  return loop;
+}
+
+bool Grower::stripBetween(int a, int b) const {
+  std::vector<int> la = loopFrom(a), lb = loopFrom(b);
+  if (la.size() > lb.size()) std::swap(la, lb); // la: the shorter
+  if (static_cast<int>(la.size()) < kStripEdges * params_.min_tunnel_edges) return false;
+  const auto frontNormal = [&](int x) -> const Eigen::Vector3d& {
+    return mesh_.normal(mesh_.frontTriangle(mesh_.findEdge(x, mesh_.frontOut(x))));
+  };
+  double length = 0;
+  for (const auto* loop : {&la, &lb})
+    for (const int x : *loop) length += (pos_[mesh_.frontOut(x)] - pos_[x]).norm();
+  const double reach = kStripReach * length / static_cast<double>(la.size() + lb.size());
+  if (!(reach > 0)) return false;
+  // The longer loop's vertices hashed in cells of the reach: each query looks at 27 cells.
+  const auto cell = [&](const Eigen::Vector3d& p, int axis) {
+    return static_cast<std::int64_t>(std::floor(p[axis] / reach));
+  };
+  const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  };
+  std::vector<std::pair<std::int64_t, int>> cells;
+  cells.reserve(lb.size());
+  for (const int x : lb)
+    cells.emplace_back(key(cell(pos_[x], 0), cell(pos_[x], 1), cell(pos_[x], 2)), x);
+  std::sort(cells.begin(), cells.end());
+  std::size_t near = 0;
+  for (const int x : la) {
+    bool found = false;
+    const std::int64_t cx = cell(pos_[x], 0), cy = cell(pos_[x], 1), cz = cell(pos_[x], 2);
+    for (int d = 0; d < 27 && !found; ++d) {
+      const std::int64_t k = key(cx + d % 3 - 1, cy + d / 3 % 3 - 1, cz + d / 9 - 1);
+      for (auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(k, -1));
+           it != cells.end() && it->first == k && !found; ++it)
+        found = (pos_[it->second] - pos_[x]).squaredNorm() <= reach * reach &&
+                frontNormal(it->second).dot(frontNormal(x)) >= kStripFacing;
+    }
+    near += found;
+  }
+  return static_cast<double>(near) >= kStripShare * static_cast<double>(la.size());
+}
+
+// A hole is a loop round missing surface: the plane that best fits it lies along the surface,
+// so the mesh at the loop faces along that plane's normal. A loop round a tunnel lies across
+// the surface: the mesh at it faces away from the tunnel's axis, across the plane's normal.
+bool Grower::roundTunnel(int v) const {
+  const std::vector<int> loop = loopFrom(v);
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (int x : loop) mean += pos_[x];
   mean /= static_cast<double>(loop.size());
@@ -169,7 +219,56 @@ void Grower::commit(const Triangle& t, int from, int to) {
   }
 }
 
+bool Grower::adopt(const std::vector<Triangle>& given, bool trusted, std::string& why) {
+  const int n = mesh_.vertexCount();
+  std::vector<Eigen::Vector3d> normals;
+  normals.reserve(given.size());
+  for (std::size_t t = 0; t < given.size(); ++t) {
+    const Triangle& tri = given[t];
+    const std::string which = "triangle " + std::to_string(t) + " of the given mesh";
+    for (const int v : tri)
+      if (v < 0 || v >= n || !cloud_.usable[v]) {
+        why = which + " uses a point that is out of range, not finite, or a copy of another";
+        return false;
+      }
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] ||
+        !wellShaped(tri[0], tri[1], tri[2])) {
+      why = which + " is degenerate (an angle below the minimum triangle angle)";
+      return false;
+    }
+    normals.push_back(triangleNormal(tri[0], tri[1], tri[2]));
+  }
+  if (!mesh_.adopt(given, normals, why)) {
+    why = "the given mesh is not an oriented manifold: " + why;
+    return false;
+  }
+  for (std::size_t t = 0; t < given.size(); ++t) {
+    const Triangle& tri = given[t];
+    if (!trusted && !integrity_.fits(tri[0], tri[1], tri[2])) {
+      why = "triangle " + std::to_string(t) + " of the given mesh intersects another";
+      return false;
+    }
+    grid_.insert(static_cast<int>(t), pos_[tri[0]], pos_[tri[1]], pos_[tri[2]]);
+    joinParts(tri);
+    if (callbacks_.observer) callbacks_.observer->triangle(tri, -1, -1);
+  }
+  for (int v = 0; v < n; ++v)
+    if (mesh_.kind(v) != VertexKind::Free) ++used_;
+  for (int r = 0; r < static_cast<int>(parent_.size()); ++r) components_ += parent_[r] == r;
+  // The given front in vertex order, so that the resumed growth is deterministic.
+  for (int v = 0; v < n; ++v)
+    if (mesh_.frontOut(v) >= 0) queue_.emplace_back(v, mesh_.frontOut(v));
+  return true;
+}
+
 void Grower::run() {
+  if (!queue_.empty()) { // resumed: the adopted mesh's front grows before any seed
+    drain();
+    std::vector<int> mine;
+    mine.swap(boundary_edges_);
+    retryBoundaries(mine);
+    settled_.insert(settled_.end(), mine.begin(), mine.end());
+  }
   Triangle seed;
   while (!cancelled_ && findSeed(seed)) {
     const int component = components_++;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <deque>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,14 @@ class Grower {
 public:
   Grower(const PreparedCloud& cloud, const Parameters& params, const EngineCallbacks& callbacks);
 
+  /// Loads `given` (indices into the cloud, each counter-clockwise about its outward normal) as
+  /// fixed triangles whose front run() grows first: growth resumed from an existing mesh
+  /// (docs/algorithm.md §7). Call before run(). Returns false, with the reason in `why` and the
+  /// grower unusable, when a triangle uses a point the cloud cannot use or is degenerate, when
+  /// the triangles do not form an oriented edge- and vertex-manifold mesh, or (unless
+  /// `trusted`: the caller vouches for it, as for meshes this engine made on disjoint blocks)
+  /// when two of them intersect.
+  bool adopt(const std::vector<Triangle>& given, bool trusted, std::string& why);
   /// Seeds and grows every component, then retries boundary edges. Stops early on cancel.
   /// Handles are refused meanwhile (docs/algorithm.md §5).
   void run();
@@ -100,6 +109,11 @@ private:
   bool tunnelAllowed(int i, int g) const;
   /// The front loop through v runs round a tunnel rather than round a hole.
   bool roundTunnel(int v) const;
+  /// The front loops through a and b are the two rims of a strip: they run alongside each other
+  /// over the whole of the shorter one, facing the same way across the gap.
+  bool stripBetween(int a, int b) const;
+  /// The front loop through v, walked at most kMaxLoopWalk vertices.
+  std::vector<int> loopFrom(int v) const;
   /// A second sheet near a vertex (PreparedCloud::sheet_gap) is looked for this many times its
   /// gap away: its triangles lie a little beyond its nearest points.
   static constexpr double kSheetDepth = 1.5;
@@ -114,6 +128,14 @@ private:
   /// 3holes 0.22-0.70, tori 0.02-0.04; a flat hole at a scan's border 0.96; a hole on a sphere
   /// scores below 0.8 only once it spans 74 degrees of arc.
   static constexpr double kTunnelFacing = 0.8;
+  /// stripBetween(): rims lie within kStripReach mean loop edges of each other along at least
+  /// kStripShare of the shorter loop, whose edges number at least kStripEdges times
+  /// min_tunnel_edges (shorter loops, a hole's, lie within that reach of anything near them);
+  /// the mesh on both rims faces within 60 degrees of the same way.
+  static constexpr double kStripReach = 2.5;
+  static constexpr double kStripShare = 0.8;
+  static constexpr int kStripEdges = 4;
+  static constexpr double kStripFacing = 0.5;
   int partRoot(int v) const;
   void joinParts(const Triangle& t);
 

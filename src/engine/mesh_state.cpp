@@ -1,6 +1,7 @@
 #include "engine/mesh_state.h"
 
 #include <cassert>
+#include <string>
 
 namespace pcl_ipd {
 namespace detail {
@@ -78,7 +79,7 @@ void MeshState::unlinkEdge(int e) {
 }
 
 bool MeshState::removable(int t) const {
-  if (!alive(t)) return false;
+  if (t < fixed_ || !alive(t)) return false;
   const Triangle& tri = triangles_[t];
   for (int s = 0; s < 3; ++s) {
     const int v = tri[s], a = tri[(s + 1) % 3], b = tri[(s + 2) % 3];
@@ -111,6 +112,85 @@ void MeshState::removeTriangle(int t, std::vector<std::pair<int, int>>& new_fron
     }
   }
   triangles_[t] = {-1, -1, -1};
+}
+
+bool MeshState::traverses(int t, int a, int b) const {
+  const Triangle& tri = triangles_[t];
+  for (int s = 0; s < 3; ++s)
+    if (tri[s] == a && tri[(s + 1) % 3] == b) return true;
+  return false;
+}
+
+// Walks round v across inner edges, from its outgoing front edge if it has one, until the fan
+// closes or reaches the front again; v is manifold when the walk meets every triangle at v.
+bool MeshState::oneFan(int v) const {
+  int incident = 0, start = -1;
+  forEachEdge(v, [&](int e, int) {
+    incident += (edges_[e].tri[0] >= 0) + (edges_[e].tri[1] >= 0);
+    if (start < 0) start = e;
+  });
+  incident /= 2; // each triangle at v has two edges at v
+  if (out_[2 * v] != -1) start = findEdge(v, out_[2 * v]);
+  const int first = edges_[start].tri[0];
+  int e = start, t = first, reached = 0;
+  while (reached <= incident) {
+    ++reached;
+    const int end = edges_[e].v[0] == v ? edges_[e].v[1] : edges_[e].v[0];
+    e = findEdge(v, thirdVertex(t, v, end));
+    const int next = edges_[e].tri[0] == t ? edges_[e].tri[1] : edges_[e].tri[0];
+    if (next < 0 || next == first) break;
+    t = next;
+  }
+  return reached == incident;
+}
+
+bool MeshState::adopt(const std::vector<Triangle>& tris,
+                      const std::vector<Eigen::Vector3d>& normals, std::string& why) {
+  assert(triangles_.empty());
+  const auto name = [](int a, int b) { return std::to_string(a) + "-" + std::to_string(b); };
+  triangles_ = tris;
+  normals_ = normals;
+  fixed_ = static_cast<int>(tris.size());
+  for (int t = 0; t < fixed_; ++t)
+    for (int s = 0; s < 3; ++s) {
+      const int x = tris[t][s], y = tris[t][(s + 1) % 3];
+      const int e = findEdge(x, y);
+      if (e < 0) {
+        createEdge(x, y, t);
+        continue;
+      }
+      Edge& ed = edges_[e];
+      if (ed.tri[1] >= 0) {
+        why = "edge " + name(x, y) + " has more than two triangles";
+        return false;
+      }
+      if (traverses(ed.tri[0], x, y)) {
+        why = "the triangles at edge " + name(x, y) +
+              " are oriented inconsistently (or one is repeated)";
+        return false;
+      }
+      ed.tri[1] = t;
+      ed.status = EdgeStatus::Inner;
+    }
+  for (const Edge& ed : edges_) {
+    if (ed.tri[1] >= 0) continue;
+    // The triangle traverses a -> b, so the one missing must traverse b -> a.
+    const bool forward = traverses(ed.tri[0], ed.v[0], ed.v[1]);
+    const int a = forward ? ed.v[0] : ed.v[1], b = forward ? ed.v[1] : ed.v[0];
+    if (out_[2 * b] != -1 || in_[2 * a] != -1) {
+      why = "vertex " + std::to_string(out_[2 * b] != -1 ? b : a) +
+            " lies on two boundary arcs (not vertex-manifold)";
+      return false;
+    }
+    out_[2 * b] = a;
+    in_[2 * a] = b;
+  }
+  for (int v = 0; v < vertexCount(); ++v)
+    if (first_edge_[v] != -1 && !oneFan(v)) {
+      why = "the triangles at vertex " + std::to_string(v) + " form more than one fan";
+      return false;
+    }
+  return true;
 }
 
 int MeshState::addTriangle(const Triangle& tri, const Eigen::Vector3d& n,

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -55,8 +56,19 @@ public:
   int addTriangle(const Triangle& tri, const Eigen::Vector3d& n,
                   std::vector<std::pair<int, int>>& new_front);
 
+  /// Loads a whole mesh into an empty state: `tris` (counter-clockwise about the normals
+  /// `normals`) become triangles 0..n-1, their edges with one triangle the front. They are fixed:
+  /// removable() is false for them, so that they stay as they are. Returns false, with the
+  /// reason in `why` and the state unusable, unless the mesh is edge- and vertex-manifold and
+  /// consistently oriented, with no triangle repeated.
+  bool adopt(const std::vector<Triangle>& tris, const std::vector<Eigen::Vector3d>& normals,
+             std::string& why);
+  /// Triangles below this id were adopted and stay as they are.
+  int fixedTriangles() const { return fixed_; }
+
   /// Whether removing triangle t keeps every vertex on at most one front loop: a vertex whose
-  /// two edges in t are both inner must not already be on the front.
+  /// two edges in t are both inner must not already be on the front. Adopted triangles are
+  /// never removable.
   bool removable(int t) const;
   /// Removes triangle t (it stays as a tombstone, see alive()). Its inner edges become front
   /// edges, reported through `new_front`; its front edges disappear.
@@ -84,6 +96,10 @@ private:
   };
 
   int createEdge(int a, int b, int t);
+  /// Whether triangle t traverses a -> b.
+  bool traverses(int t, int a, int b) const;
+  /// The triangles at v form one fan (adopt()).
+  bool oneFan(int v) const;
   void unlinkEdge(int e);
   static void linkAdd(int* slot, int value);
   static void linkRemove(int* slot, int value);
@@ -93,6 +109,7 @@ private:
   std::vector<int> out_, in_; // two slots per vertex
   std::vector<Triangle> triangles_;
   std::vector<Eigen::Vector3d> normals_;
+  int fixed_ = 0;
 };
 
 } // namespace detail

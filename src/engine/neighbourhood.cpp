@@ -259,7 +259,11 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
   // it) nor a far outlier in it can shift. Lower index wins, so the surviving copy is
   // deterministic; decided on the usable points before any is dropped, so that points can be
   // judged in parallel.
-  std::vector<char> copy(n, 0);
+  // Points of a given mesh (EngineInput::mesh) are kept, and win over the others.
+  std::vector<char> copy(n, 0), pinned(n, 0);
+  for (const auto& t : in.mesh)
+    for (const int v : t)
+      if (v >= 0 && v < n) pinned[v] = 1;
 #ifdef _OPENMP
 #pragma omp parallel
 #endif
@@ -269,7 +273,7 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
 #pragma omp for schedule(static)
 #endif
     for (int p = 0; p < n; ++p) {
-      if (!out.usable[p]) continue;
+      if (!out.usable[p] || pinned[p]) continue;
       d2s.clear();
       forEachListed(in, out.usable, p, [&](double d2, int) { d2s.push_back(d2); });
       if (d2s.empty()) continue;
@@ -277,7 +281,8 @@ bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string&
       std::nth_element(d2s.begin(), mid, d2s.end());
       const double dup2 = kDuplicateRelativeDistance * kDuplicateRelativeDistance * *mid;
       bool c = false;
-      forEachListed(in, out.usable, p, [&](double d2, int q) { c = c || (d2 <= dup2 && q < p); });
+      forEachListed(in, out.usable, p,
+                    [&](double d2, int q) { c = c || (d2 <= dup2 && (q < p || pinned[q])); });
       copy[p] = c;
     }
   }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <new>
@@ -20,6 +21,8 @@ using Clock = std::chrono::steady_clock;
 // Neighbours searched beyond k, so that near duplicates (which triangulate() drops) leave
 // lists of k.
 constexpr int kExtraNeighbours = 5;
+// resumeFromMesh(): one in this many points that the given mesh closes round is searched too.
+constexpr int kClosedSample = 16;
 
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -53,9 +56,35 @@ void toCallerIndices(Result&& local, const std::vector<int>& kept, Result& r) {
   r.times.output += local.times.output;
 }
 
+// Whether each point is a vertex of `mesh` that it closes round: every edge at it has two
+// triangles. (Only a hint for the search; the engine checks the mesh itself.)
+std::vector<char> closedRound(std::size_t n, const std::vector<std::array<int, 3>>& mesh) {
+  std::vector<std::uint64_t> edges;
+  edges.reserve(3 * mesh.size());
+  for (const auto& t : mesh)
+    for (int s = 0; s < 3; ++s) {
+      const auto a = static_cast<std::uint32_t>(std::min(t[s], t[(s + 1) % 3]));
+      const auto b = static_cast<std::uint32_t>(std::max(t[s], t[(s + 1) % 3]));
+      edges.push_back(static_cast<std::uint64_t>(a) << 32 | b);
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<char> closed(n, 0);
+  for (const auto& t : mesh)
+    for (const int v : t) closed[v] = 1;
+  for (std::size_t e = 0; e < edges.size();) {
+    std::size_t f = e;
+    while (f < edges.size() && edges[f] == edges[e]) ++f;
+    if (f - e != 2)
+      for (const auto v : {edges[e] >> 32, edges[e] & 0xffffffffu}) closed[v] = 0;
+    e = f;
+  }
+  return closed;
+}
+
 Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-           const Parameters& params, const EngineCallbacks& callbacks,
+           const GivenMesh& given, const Parameters& params, const EngineCallbacks& callbacks,
            const NeighbourSearch& search) {
+  const std::vector<std::array<int, 3>>& mesh = given.triangles;
   Result r;
   const std::size_t n = points.size();
   r.states.assign(n, PointState::None);
@@ -68,8 +97,22 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
     return r;
   }
 
+  for (const auto& t : mesh)
+    for (const int v : t)
+      if (v < 0 || static_cast<std::size_t>(v) >= n) {
+        r.message = "the given mesh uses point " + std::to_string(v) + ", out of range for " +
+                    std::to_string(n) + " points";
+        return r;
+      }
+  std::vector<char> pinned;
+  if (!mesh.empty()) {
+    pinned.assign(n, 0);
+    for (const auto& t : mesh)
+      for (const int v : t) pinned[v] = 1;
+  }
+
   auto t0 = Clock::now();
-  PointSelection sel = selectDistinctPoints(points);
+  PointSelection sel = selectDistinctPoints(points, mesh.empty() ? nullptr : &pinned);
   // The sort takes a while on large clouds: a cancel asked for meanwhile is honoured here.
   if (callbacks.progress) {
     Progress pr;
@@ -110,11 +153,34 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
   EngineInput in;
   in.points.resize(m);
   for (int i = 0; i < m; ++i) in.points[i] = points[sel.kept[i]];
+  // The given mesh in kept indices; a point that is not kept maps to -1, for the engine to name.
+  if (!mesh.empty()) {
+    std::vector<int> local(n, -1);
+    for (int i = 0; i < m; ++i) local[sel.kept[i]] = i;
+    in.mesh.reserve(mesh.size());
+    for (const auto& t : mesh) in.mesh.push_back({local[t[0]], local[t[1]], local[t[2]]});
+    in.mesh_trusted = given.trusted;
+  }
   bool searched = false;
-  if (search)
+  if (search) {
     searched = search(sel.kept, stride, in.neighbours);
-  else
+  } else if (!in.mesh.empty()) {
+    // Only the points the mesh leaves open need lists, and every kClosedSample-th other one,
+    // so that the spacing is measured on any mesh (a closed one leaves none open).
+    const std::vector<char> closed = closedRound(n, mesh);
+    std::vector<int> queries;
+    for (int i = 0, seen = 0; i < m; ++i)
+      if (!closed[sel.kept[i]] || seen++ % kClosedSample == 0) queries.push_back(i);
+    in.neighbours.assign(static_cast<std::size_t>(m) * stride, -1);
+    const std::vector<char> all(m, 1);
+    nearestNeighboursAmong(in.points, all, queries, stride, [&](int q, const int* list, int count) {
+      std::copy(list, list + count,
+                in.neighbours.begin() + static_cast<std::ptrdiff_t>(queries[q]) * stride);
+    });
+    searched = true;
+  } else {
     searched = nearestNeighbours(in.points, stride, in.neighbours, callbacks.progress);
+  }
   r.times.neighbours = since(t0);
   if (!searched) {
     for (const int v : sel.kept) r.states[v] = PointState::Free;
@@ -146,7 +212,8 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
 
 } // namespace
 
-PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points) {
+PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points,
+                                    const std::vector<char>* pinned) {
   PointSelection sel;
   std::vector<int> order;
   order.reserve(points.size());
@@ -156,18 +223,19 @@ PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points) 
     else
       ++sel.non_finite;
   }
-  const auto before = [&points](int a, int b) {
+  const auto before = [&points, pinned](int a, int b) {
     const Eigen::Vector3d &u = points[a], &v = points[b];
     if (u.x() != v.x()) return u.x() < v.x();
     if (u.y() != v.y()) return u.y() < v.y();
     if (u.z() != v.z()) return u.z() < v.z();
+    if (pinned && (*pinned)[a] != (*pinned)[b]) return (*pinned)[a] > (*pinned)[b];
     return a < b;
   };
   std::sort(order.begin(), order.end(), before);
   sel.kept.reserve(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
     if (i > 0 && points[order[i]] == points[order[i - 1]])
-      ++sel.duplicates; // the group's lowest index sorts first and is the one kept
+      ++sel.duplicates; // the group's first (pinned, else lowest index) is the one kept
     else
       sel.kept.push_back(order[i]);
   }
@@ -178,8 +246,15 @@ PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points) 
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
                          const EngineCallbacks& callbacks, const NeighbourSearch& search) {
+  return resumeFromMesh(points, normals, {}, params, callbacks, search);
+}
+
+Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
+                      const Parameters& params, const EngineCallbacks& callbacks,
+                      const NeighbourSearch& search) {
   try {
-    return run(points, normals, params, callbacks, search);
+    return run(points, normals, mesh, params, callbacks, search);
   } catch (const std::bad_alloc&) {
     Result r;
     r.message = "out of memory for " + std::to_string(points.size()) + " points";

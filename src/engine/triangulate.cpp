@@ -124,6 +124,8 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   bool cancelled = false;
   const bool prepared =
       detail::prepareCloud(input, p.k_nearest, cloud, r.message, callbacks.progress, &cancelled);
+  const std::vector<detail::Triangle> given = std::move(input.mesh);
+  const bool trusted = input.mesh_trusted;
   input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
   r.mean_spacing = cloud.spacing;
@@ -141,6 +143,13 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
 
   t0 = Clock::now();
   detail::Grower grower(cloud, p, callbacks);
+  std::string bad_mesh;
+  if (!given.empty() && !grower.adopt(given, trusted, bad_mesh)) {
+    r.message = bad_mesh;
+    for (std::size_t v = 0; v < cloud.usable.size(); ++v)
+      r.states[v] = cloud.usable[v] ? PointState::Free : PointState::None;
+    return r;
+  }
   if (!grower.reportProgress("growth")) {
     r.cancelled = true;
   } else {

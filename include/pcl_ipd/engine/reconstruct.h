@@ -5,6 +5,7 @@
 
 #include <pcl_ipd/engine/triangulate.h>
 
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -12,8 +13,8 @@ namespace pcl_ipd {
 
 /// \brief The points a run can use.
 struct PointSelection {
-  /// Indices of the finite points that are the first (lowest index) of their set of
-  /// identical copies, ascending.
+  /// Indices of the finite points that are the first of their set of identical copies (the
+  /// pinned one, else the lowest index), ascending.
   std::vector<int> kept;
   std::size_t non_finite = 0; ///< not usablePosition(): NaN, infinite or beyond kMaxCoordinate
   std::size_t duplicates = 0; ///< finite points identical to a kept one
@@ -22,7 +23,11 @@ struct PointSelection {
 /// \brief Drops unusable points (see usablePosition()) and exact copies in O(n log n): copies must
 /// go before the neighbour search, because a list crowded with them hides the real neighbours, and
 /// a k-d tree over thousands of identical points answers every query by visiting all of them.
-PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points);
+///
+/// Of a set of copies, one with `pinned` set (if `pinned` is given, one entry per point) is kept
+/// before the others: the vertices of a given mesh.
+PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points,
+                                    const std::vector<char>* pinned = nullptr);
 
 /// \brief A neighbour search to use instead of the engine's own: fills `neighbours` with
 /// kept.size() * stride entries, for kept point i those at [i*stride, (i+1)*stride), as indices
@@ -42,5 +47,30 @@ using NeighbourSearch =
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
                          const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {});
+
+/// \brief Triangles to resume growth from, with how far they are to be trusted.
+struct GivenMesh {
+  /// Indices into the points, each triangle counter-clockwise about its outward normal.
+  std::vector<std::array<int, 3>> triangles;
+  /// See EngineInput::mesh_trusted: true skips the test of the triangles against each other.
+  bool trusted = false;
+};
+
+/// \brief reconstructPoints() resumed from `mesh`: triangles already made on some of `points`
+/// (indices into `points`, each counter-clockwise about its outward normal). Growth continues
+/// from the mesh's boundary edges into the points it does not use, and seeds new components
+/// where it cannot reach; the given triangles stay as they are and come first in the result,
+/// in their order (docs/algorithm.md §7). A mesh that is not an oriented edge- and
+/// vertex-manifold, or has degenerate or (unless trusted) intersecting triangles, or uses points
+/// that are not finite or copies of each other, is refused with Result::message and no
+/// triangles.
+///
+/// Points the mesh closes round need no neighbour search: with the engine's own search the
+/// cost of the run then grows with the points left to mesh and the mesh's boundary, not with
+/// the whole cloud (a `search` given is asked for every point).
+Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
+                      const Parameters& params, const EngineCallbacks& callbacks = {},
+                      const NeighbourSearch& search = {});
 
 } // namespace pcl_ipd

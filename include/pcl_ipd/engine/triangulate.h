@@ -21,6 +21,17 @@ struct EngineInput {
   int stride = 0;
   /// Optional: empty, or one per point; non-finite or zero entries are ignored.
   std::vector<Eigen::Vector3d> normals;
+  /// Optional: triangles already made on some of the points, each counter-clockwise about its
+  /// outward normal, to resume growth from (docs/algorithm.md §7). They must form an oriented
+  /// edge- and vertex-manifold mesh without degenerate or intersecting triangles; they stay as
+  /// they are, and come first in Result::triangles, in this order. Their points are never
+  /// dropped as near duplicates of others, and need no neighbour list where the mesh closes
+  /// round them (all -1).
+  std::vector<std::array<int, 3>> mesh;
+  /// The caller vouches that no two triangles of `mesh` intersect (it is an earlier result of
+  /// this engine on these points), so they are not tested against each other: on a large mesh
+  /// that test is most of the cost of resuming. Everything else is still checked.
+  bool mesh_trusted = false;
 };
 
 /// \brief Hooks into a run.

@@ -11,9 +11,11 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <string>
 #include <utility>
 
 template <typename PointInT> void pcl::ImprovedIPD<PointInT>::clearOutputs() {
@@ -174,7 +176,33 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     callbacks.observer = mapped.get();
   }
 
-  pcl_ipd::Result result = pcl_ipd::reconstructPoints(points, normals, params_, callbacks, search);
+  // The initial polygons in engine indices (positions in usable_).
+  pcl_ipd::GivenMesh given;
+  given.trusted = initial_trusted_;
+  if (!initial_polygons_.empty()) {
+    std::vector<int> local(input_->size(), -1);
+    for (int p = 0; p < n; ++p) local[usable_[p]] = p;
+    given.triangles.reserve(initial_polygons_.size());
+    for (std::size_t t = 0; t < initial_polygons_.size(); ++t) {
+      const auto& v = initial_polygons_[t].vertices;
+      std::array<int, 3> tri{-1, -1, -1};
+      for (std::size_t s = 0; s < 3 && v.size() == 3; ++s)
+        tri[s] = v[s] >= 0 && static_cast<std::size_t>(v[s]) < local.size() ? local[v[s]] : -1;
+      if (tri[0] < 0 || tri[1] < 0 || tri[2] < 0) {
+        summary_.message = "initial polygon " + std::to_string(t) +
+                           (v.size() != 3 ? " is not a triangle"
+                                          : " uses a point outside the cloud, the indices, or "
+                                            "with non-finite coordinates");
+        PCL_ERROR("[pcl::%s::reconstruct] %s.\n", name, summary_.message.c_str());
+        return;
+      }
+      given.triangles.push_back(tri);
+    }
+  }
+
+  pcl_ipd::Result result =
+      pcl_ipd::resumeFromMesh(points, normals, given, params_, callbacks, search);
+  given = pcl_ipd::GivenMesh();
   points = std::vector<Eigen::Vector3d>();
   normals = std::vector<Eigen::Vector3d>();
   const auto out_start = std::chrono::steady_clock::now();

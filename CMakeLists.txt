@@ -58,6 +58,7 @@ add_library(pcl_ipd SHARED
   src/engine/seeding.cpp
   src/engine/surface_checks.cpp
   src/engine/hole_filler.cpp
+  src/engine/blocks.cpp
   src/engine/spatial_order.cpp
   src/engine/triangulate.cpp
   src/engine/reconstruct.cpp

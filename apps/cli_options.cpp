@@ -101,6 +101,8 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
     p.up = parseVector(given, value());
   } else if (arg == "-no_normals") {
     p.use_input_normals = false;
+  } else if (arg == "-block") {
+    p.block_points = parseInt(given, value());
   } else {
     return false;
   }
@@ -135,12 +137,16 @@ std::string reconstructionOptionsHelp() {
       "                        round a tunnel, >= 3 (default: %d)\n"
       "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
       "  -no_normals           ignore input normals when orienting seed triangles"
-      " (default: use them)\n",
+      " (default: use them)\n"
+      "  -block <points>       grow clouds of at least twice this many points in blocks of this\n"
+      "                        many, in parallel (OMP_NUM_THREADS), 0: one block, else >= %d\n"
+      "                        (default: %d; the mesh is the same on any number of threads)\n",
       pcl_ipd::kMaxKNearest, d.k_nearest, d.theta / kDegree,
       d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half", d.min_triangle_angle / kDegree,
       d.max_normal_deviation / kDegree, d.preferred_max_fold / kDegree,
       d.max_surface_deviation / kDegree, pcl_ipd::kMaxRetryPasses, d.retry_passes,
-      pcl_ipd::kMaxHoleEdges, d.max_hole_edges, d.min_tunnel_edges, d.up.x(), d.up.y(), d.up.z());
+      pcl_ipd::kMaxHoleEdges, d.max_hole_edges, d.min_tunnel_edges, d.up.x(), d.up.y(), d.up.z(),
+      pcl_ipd::kMinBlockPoints, d.block_points);
   return text;
 }
 

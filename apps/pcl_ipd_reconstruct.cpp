@@ -353,6 +353,7 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) 
   params += ",\"up\":[" + jsonNumber(p.up.x()) + "," + jsonNumber(p.up.y()) + "," +
             jsonNumber(p.up.z()) + "]";
   params += std::string(",\"use_input_normals\":") + (p.use_input_normals ? "true" : "false");
+  params += ",\"block_points\":" + std::to_string(p.block_points);
   params += "}";
 
   std::string times = "{\"load\":" + jsonNumber(r.load_seconds);
@@ -385,6 +386,7 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) 
   add("points_used", count(o.used));
   add("points_used_percent", jsonNumber(used_pct));
   add("components", std::to_string(o.components));
+  add("blocks", std::to_string(o.summary.blocks));
   add("boundary_loops", count(o.loops));
   add("duplicates", count(o.summary.duplicates));
   add("holes_filled", count(o.summary.holes_filled));
@@ -416,6 +418,8 @@ void printText(const Report& r, const Outcome& o) {
   std::printf("Points used:     %zu (%.2f %% of usable)\n", o.used,
               o.usable ? 100.0 * o.used / o.usable : 0.0);
   std::printf("Components:      %d\n", o.components);
+  if (o.summary.blocks > 1)
+    std::printf("Blocks:          %d, grown in parallel and joined\n", o.summary.blocks);
   std::printf("Boundary loops:  %zu\n", o.loops);
   std::printf("Duplicates:      %zu dropped\n", o.summary.duplicates);
   std::printf("Holes filled:    %zu\n", o.summary.holes_filled);

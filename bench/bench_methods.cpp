@@ -43,10 +43,15 @@ std::vector<std::array<int, 3>> toTriangles(const std::vector<pcl::Vertices>& po
 
 class IpdRunner : public Runner {
 public:
-  IpdRunner(const std::vector<Eigen::Vector3d>& points, bool pcl_tree)
-      : cloud_(toCloud(points)), pcl_tree_(pcl_tree) {}
+  IpdRunner(const std::vector<Eigen::Vector3d>& points, bool pcl_tree, bool one_block = false)
+      : cloud_(toCloud(points)), pcl_tree_(pcl_tree), one_block_(one_block) {}
   void run() override {
     pcl::ImprovedIPD<pcl::PointXYZ> ipd; // default parameters
+    if (one_block_) {
+      pcl_ipd::Parameters p;
+      p.block_points = 0;
+      ipd.setParameters(p);
+    }
     ipd.setInputCloud(cloud_);
     if (pcl_tree_)
       ipd.setSearchMethod(
@@ -69,6 +74,7 @@ public:
 private:
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
   bool pcl_tree_;
+  bool one_block_;
   std::vector<pcl::Vertices> polygons_;
   pcl_ipd::StageTimes times_;
 };
@@ -123,6 +129,8 @@ const char* methodKey(Method m) {
     return "ipd-kdtree";
   case Method::CgalScaleSpace:
     return "cgal-ss";
+  case Method::IpdOneBlock:
+    return "ipd-1block";
   }
   return "?";
 }
@@ -139,6 +147,8 @@ const char* methodName(Method m) {
     return "ImprovedIPD + PCL KdTree";
   case Method::CgalScaleSpace:
     return "CGAL scale space";
+  case Method::IpdOneBlock:
+    return "ImprovedIPD, one block";
   }
   return "?";
 }
@@ -146,15 +156,20 @@ const char* methodName(Method m) {
 std::string methodDescription(Method m) {
   switch (m) {
   case Method::Ipd:
-  case Method::IpdKdTree: {
+  case Method::IpdKdTree:
+  case Method::IpdOneBlock: {
     const pcl_ipd::Parameters d;
-    char text[320];
-    std::snprintf(text, sizeof(text),
-                  "`pcl::ImprovedIPD<pcl::PointXYZ>` with default parameters (k = %d, theta = "
-                  "%g°, holes of up to %d edges closed), no normals, %s",
-                  d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges,
-                  m == Method::Ipd ? "no search method set (the engine's own k-d tree kNN)"
-                                   : "kNN from a `pcl::search::KdTree` given to setSearchMethod");
+    char text[480];
+    std::snprintf(
+        text, sizeof(text),
+        "`pcl::ImprovedIPD<pcl::PointXYZ>` with default parameters (k = %d, theta = "
+        "%g°, holes of up to %d edges closed, clouds of %d points or more grown in "
+        "blocks of %d in parallel), no normals, %s",
+        d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges, 2 * d.block_points, d.block_points,
+        m == Method::IpdKdTree     ? "kNN from a `pcl::search::KdTree` given to setSearchMethod"
+        : m == Method::IpdOneBlock ? "the engine's own kNN, and every cloud grown as one block "
+                                     "(`block_points = 0`)"
+                                   : "no search method set (the engine's own k-d tree kNN)");
     return text;
   }
   case Method::Gp3:
@@ -187,11 +202,12 @@ bool methodAvailable(Method m) {
 }
 
 std::vector<Method> allMethods() {
-  return {Method::Ipd, Method::Gp3, Method::Cgal, Method::CgalScaleSpace, Method::IpdKdTree};
+  return {Method::Ipd,       Method::Gp3,        Method::Cgal, Method::CgalScaleSpace,
+          Method::IpdKdTree, Method::IpdOneBlock};
 }
 
 bool methodByDefault(Method m) {
-  return methodAvailable(m) && m != Method::IpdKdTree;
+  return methodAvailable(m) && m != Method::IpdKdTree && m != Method::IpdOneBlock;
 }
 
 const std::vector<const char*>& stageNames() {
@@ -207,6 +223,8 @@ std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>&
     return std::make_unique<IpdRunner>(points, false);
   case Method::IpdKdTree:
     return std::make_unique<IpdRunner>(points, true);
+  case Method::IpdOneBlock:
+    return std::make_unique<IpdRunner>(points, false, true);
   case Method::Gp3:
     return std::make_unique<Gp3Runner>(points);
   case Method::Cgal:

@@ -14,9 +14,11 @@ namespace pcl_ipd_bench {
 /// IpdKdTree: ImprovedIPD on PCL's FLANN k-d tree (setSearchMethod) instead of its own kNN;
 /// only on request, to show what the engine's own search saves.
 /// CgalScaleSpace: CGAL's scale-space reconstruction, whose facets are laid on the raw points.
-enum class Method { Ipd, Gp3, Cgal, IpdKdTree, CgalScaleSpace };
+/// IpdOneBlock: ImprovedIPD grown as one block (block_points = 0), only on request, to show
+/// what the seams between blocks cost and what the parallel growth saves.
+enum class Method { Ipd, Gp3, Cgal, IpdKdTree, CgalScaleSpace, IpdOneBlock };
 
-/// "ipd", "gp3", "cgal", "ipd-kdtree", "cgal-ss": --methods and the CSV
+/// "ipd", "gp3", "cgal", "ipd-kdtree", "cgal-ss", "ipd-1block": --methods and the CSV
 const char* methodKey(Method m);
 const char* methodName(Method m); ///< as the report shows it
 /// How the method is run (parameters, search structure), one sentence for the report.
@@ -24,7 +26,7 @@ std::string methodDescription(Method m);
 /// Whether this build can run m (CGAL is optional).
 bool methodAvailable(Method m);
 std::vector<Method> allMethods();
-/// What runs without --methods: every available method but IpdKdTree.
+/// What runs without --methods: every available method but IpdKdTree and IpdOneBlock.
 bool methodByDefault(Method m);
 
 struct StageTime {

@@ -110,6 +110,7 @@ const char* stageDescription(Method m) {
   switch (m) {
   case Method::Ipd:
   case Method::IpdKdTree:
+  case Method::IpdOneBlock:
     return "kNN (the k-d tree and the queries), prep (cleaning, duplicates, spacing), growth, "
            "holes (closing small loops), out (conversion to PCL polygons)";
   case Method::Gp3:

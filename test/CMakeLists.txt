@@ -27,6 +27,11 @@ target_link_libraries(test_api PRIVATE FLANN::FLANN)
 pcl_ipd_add_test(test_bad_input test_bad_input.cpp)
 pcl_ipd_add_test(test_shapes test_shapes.cpp)
 pcl_ipd_add_test(test_resume test_resume.cpp)
+pcl_ipd_add_test(test_blocks test_blocks.cpp)
+if(OpenMP_CXX_FOUND)
+  # To compare one thread with two.
+  target_link_libraries(test_blocks PRIVATE OpenMP::OpenMP_CXX)
+endif()
 pcl_ipd_add_test(test_datasets test_datasets.cpp)
 # The datasets test reads PLY/PCD through PCL's io module.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)

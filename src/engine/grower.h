@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,14 +25,29 @@ class Grower {
 public:
   Grower(const PreparedCloud& cloud, const Parameters& params, const EngineCallbacks& callbacks);
 
+  /// How adopt() treats the triangles it is given.
+  struct Adoption {
+    /// Which triangles (by their index in `given`) are tested for intersection; empty: each
+    /// against those before it, which tests every pair. Otherwise each triangle chosen is
+    /// tested against all the others, and the caller vouches for the pairs of others (meshes
+    /// this engine made, away from where they meet).
+    std::function<bool(int)> tested;
+    /// Tell the observer of each triangle (not when it has seen them made already).
+    bool announce = true;
+    /// Keep the triangles as they are (a caller's mesh); else later steps may take them out
+    /// as any other (meshes of blocks, which hole filling may have to open up).
+    bool fixed = true;
+    /// When given, the ids of all the tested triangles that meet one inserted before them are
+    /// put here, instead of stopping at the first.
+    std::vector<int>* conflicts = nullptr;
+  };
   /// Loads `given` (indices into the cloud, each counter-clockwise about its outward normal) as
   /// fixed triangles whose front run() grows first: growth resumed from an existing mesh
   /// (docs/algorithm.md §7). Call before run(). Returns false, with the reason in `why` and the
   /// grower unusable, when a triangle uses a point the cloud cannot use or is degenerate, when
-  /// the triangles do not form an oriented edge- and vertex-manifold mesh, or (unless
-  /// `trusted`: the caller vouches for it, as for meshes this engine made on disjoint blocks)
-  /// when two of them intersect.
-  bool adopt(const std::vector<Triangle>& given, bool trusted, std::string& why);
+  /// the triangles do not form an oriented edge- and vertex-manifold mesh, or when a tested
+  /// triangle intersects another.
+  bool adopt(const std::vector<Triangle>& given, const Adoption& how, std::string& why);
   /// Seeds and grows every component, then retries boundary edges. Stops early on cancel.
   /// Handles are refused meanwhile (docs/algorithm.md §5).
   void run();
@@ -52,6 +68,8 @@ public:
   /// Takes out triangle t, which must be alive and removable(); its freed edges join the front.
   void remove(int t);
   bool cancelled() const { return cancelled_; }
+  /// Marks the run cancelled (the caller's callback said so elsewhere).
+  void cancel() { cancelled_ = true; }
   /// Removes the triangles at the vertices of `loop` that can go without pinching a vertex;
   /// returns them in the order they were removed.
   std::vector<Triangle> peelAround(const std::vector<int>& loop);

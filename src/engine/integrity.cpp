@@ -301,14 +301,14 @@ IndexedTriangle IntegrityChecker::make(int a, int b, int c) const {
   return t;
 }
 
-bool IntegrityChecker::fits(int a, int b, int c) {
+bool IntegrityChecker::fits(int a, int b, int c, int skip) {
   const IndexedTriangle t = make(a, b, c);
   const Vec lo = t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]);
   const Vec hi = t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2]);
   const Vec pad = Vec::Constant(kTol * 10 * ((hi - lo).norm() + 1e-300));
   grid_.query(lo - pad, hi + pad, ids_);
   for (int id : ids_) {
-    if (!mesh_.alive(id)) continue;
+    if (id == skip || !mesh_.alive(id)) continue;
     const Triangle& tri = mesh_.triangles()[id];
     if (trianglesConflict(t, make(tri[0], tri[1], tri[2]))) return false;
   }

@@ -50,8 +50,8 @@ public:
 
   /// (a,b,c) with its positions, for trianglesConflict().
   IndexedTriangle make(int a, int b, int c) const;
-  /// No existing triangle conflicts with (a,b,c).
-  bool fits(int a, int b, int c);
+  /// No existing triangle (but `skip`, if given) conflicts with (a,b,c).
+  bool fits(int a, int b, int c, int skip = -1);
   /// fits(), and (a,b,c) would not lie over mesh that already exists: no nearby triangle,
   /// within half the new triangle's size of its plane, overlaps it when both are seen along
   /// its normal. `extra`, when given, is a triangle not yet in the mesh that (a,b,c) must not

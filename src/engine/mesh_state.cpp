@@ -145,13 +145,14 @@ bool MeshState::oneFan(int v) const {
 }
 
 bool MeshState::adopt(const std::vector<Triangle>& tris,
-                      const std::vector<Eigen::Vector3d>& normals, std::string& why) {
+                      const std::vector<Eigen::Vector3d>& normals, bool fixed, std::string& why) {
   assert(triangles_.empty());
   const auto name = [](int a, int b) { return std::to_string(a) + "-" + std::to_string(b); };
   triangles_ = tris;
   normals_ = normals;
-  fixed_ = static_cast<int>(tris.size());
-  for (int t = 0; t < fixed_; ++t)
+  const int count = static_cast<int>(tris.size());
+  fixed_ = fixed ? count : 0;
+  for (int t = 0; t < count; ++t)
     for (int s = 0; s < 3; ++s) {
       const int x = tris[t][s], y = tris[t][(s + 1) % 3];
       const int e = findEdge(x, y);

@@ -60,9 +60,10 @@ public:
   /// `normals`) become triangles 0..n-1, their edges with one triangle the front. They are fixed:
   /// removable() is false for them, so that they stay as they are. Returns false, with the
   /// reason in `why` and the state unusable, unless the mesh is edge- and vertex-manifold and
-  /// consistently oriented, with no triangle repeated.
+  /// consistently oriented, with no triangle repeated. Unless `fixed`, they can be removed as
+  /// any other.
   bool adopt(const std::vector<Triangle>& tris, const std::vector<Eigen::Vector3d>& normals,
-             std::string& why);
+             bool fixed, std::string& why);
   /// Triangles below this id were adopted and stay as they are.
   int fixedTriangles() const { return fixed_; }
 

@@ -43,6 +43,7 @@ void toCallerIndices(Result&& local, const std::vector<int>& kept, Result& r) {
   for (auto& loop : r.boundary_loops)
     for (int& v : loop) v = kept[v];
   r.components = local.components;
+  r.blocks = local.blocks;
   r.duplicates += local.duplicates;
   r.holes_filled = local.holes_filled;
   r.mean_spacing = local.mean_spacing;

@@ -2,12 +2,16 @@
 
 #include <pcl_ipd/engine/index_mapping_observer.h>
 
+#include "engine/blocks.h"
 #include "engine/grower.h"
 #include "engine/hole_filler.h"
 #include "engine/neighbourhood.h"
 #include "engine/spatial_order.h"
 
 #include <chrono>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -104,6 +108,9 @@ std::string validateParameters(const Parameters& p) {
         << p.max_hole_edges << ")";
   else if (p.min_tunnel_edges < 3)
     why << "minimum tunnel outline must be at least 3 edges (got " << p.min_tunnel_edges << ")";
+  else if (p.block_points != 0 && (p.block_points < kMinBlockPoints))
+    why << "block size must be 0 (one block) or at least " << kMinBlockPoints << " points (got "
+        << p.block_points << ")";
   else if (!p.up.allFinite() || !(p.up.stableNorm() > 0))
     why << "up axis must be a finite non-zero vector";
   return why.str();
@@ -142,14 +149,52 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
                          "median neighbour distance)");
 
   t0 = Clock::now();
-  detail::Grower grower(cloud, p, callbacks);
-  std::string bad_mesh;
-  if (!given.empty() && !grower.adopt(given, trusted, bad_mesh)) {
-    r.message = bad_mesh;
-    for (std::size_t v = 0; v < cloud.usable.size(); ++v)
-      r.states[v] = cloud.usable[v] ? PointState::Free : PointState::None;
-    return r;
+  // Large clouds are grown in blocks, in parallel, and joined by growth resumed from their
+  // meshes (docs/algorithm.md §8); a given mesh is resumed from as it is (§7).
+  const std::vector<int> blocks = given.empty() ? detail::planBlocks(cloud, p.block_points)
+                                                : std::vector<int>{0, int(cloud.pos.size())};
+  detail::BlockMeshes parts;
+  if (blocks.size() > 2) {
+    parts = detail::growBlocks(cloud, blocks, p, callbacks);
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+    r.blocks = static_cast<int>(blocks.size()) - 1;
   }
+  auto owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
+  std::string bad_mesh;
+  if (!given.empty()) {
+    detail::Grower::Adoption how;
+    if (trusted) how.tested = [](int) { return false; };
+    if (!owner->adopt(given, how, bad_mesh)) {
+      r.message = bad_mesh;
+      for (std::size_t v = 0; v < cloud.usable.size(); ++v)
+        r.states[v] = cloud.usable[v] ? PointState::Free : PointState::None;
+      return r;
+    }
+  } else if (!parts.triangles.empty()) {
+    // Only where two blocks' triangles may meet are they tested; those that do are taken out
+    // (and the fewest more that keep the rest a manifold), and growth fills in after them.
+    for (int attempt = 0;; ++attempt) {
+      std::vector<int> conflicts;
+      detail::Grower::Adoption how;
+      how.tested = [&parts](int t) { return parts.contested[t] != 0; };
+      how.announce = false;
+      how.fixed = false;
+      how.conflicts = &conflicts;
+      if (owner->adopt(parts.triangles, how, bad_mesh)) break;
+      if (conflicts.empty() || attempt == 2) { // cannot happen: the blocks made a manifold
+        r.message = "internal error joining the blocks: " + bad_mesh;
+        return r;
+      }
+      detail::dropTriangles(parts, conflicts, static_cast<int>(cloud.pos.size()),
+                            callbacks.observer);
+      owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
+    }
+    parts = detail::BlockMeshes{{}, {}, parts.cancelled};
+  }
+  detail::Grower& grower = *owner;
+  if (parts.cancelled) grower.cancel();
   if (!grower.reportProgress("growth")) {
     r.cancelled = true;
   } else {

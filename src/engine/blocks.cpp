@@ -1,0 +1,446 @@
+// Partitioned growth (docs/algorithm.md §8): blocks grown on their own, oriented alike.
+#include "engine/blocks.h"
+
+#include "engine/grower.h"
+
+#include <pcl_ipd/engine/index_mapping_observer.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <numeric>
+#include <tuple>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace pcl_ipd {
+namespace detail {
+namespace {
+
+// Which block each point is in, whether it is a core point (its whole list in its block), and
+// its index among its block's core points.
+struct Plan {
+  std::vector<int> block_of;
+  std::vector<char> core;
+  std::vector<int> local;
+  std::vector<std::vector<int>> members; // core points of each block, ascending
+};
+
+Plan corePoints(const PreparedCloud& c, const std::vector<int>& starts) {
+  const int n = static_cast<int>(c.pos.size());
+  const int blocks = static_cast<int>(starts.size()) - 1;
+  Plan plan;
+  plan.block_of.assign(n, -1);
+  for (int b = 0; b < blocks; ++b)
+    for (int v = starts[b]; v < starts[b + 1]; ++v) plan.block_of[v] = b;
+  plan.core.assign(n, 0);
+  plan.local.assign(n, -1);
+  plan.members.resize(blocks);
+  for (int v = 0; v < n; ++v) {
+    if (!c.usable[v]) continue;
+    bool inside = true;
+    const int* nb = c.neighbours(v);
+    for (int e = 0; e < c.neighbourCount(v) && inside; ++e)
+      inside = plan.block_of[nb[e]] == plan.block_of[v];
+    if (!inside) continue;
+    plan.core[v] = 1;
+    auto& m = plan.members[plan.block_of[v]];
+    plan.local[v] = static_cast<int>(m.size());
+    m.push_back(v);
+  }
+  return plan;
+}
+
+// The working cloud of one block's core points, in their order; lists keep the core points of
+// the block. Everything measured on the whole cloud (planes, reaches, sheets) is kept as it was.
+PreparedCloud sliceOf(const PreparedCloud& c, const Plan& plan, int b) {
+  const std::vector<int>& members = plan.members[b];
+  const int m = static_cast<int>(members.size());
+  PreparedCloud s;
+  s.k = c.k;
+  s.pos.resize(m);
+  s.usable.assign(m, 1);
+  s.surface_normals.resize(m);
+  s.reach2.resize(m);
+  s.sheet_gap.resize(m);
+  s.knn.assign(static_cast<std::size_t>(m) * c.k, -1);
+  s.knn_count.assign(m, 0);
+  if (!c.normals.empty()) s.normals.resize(m);
+  for (int i = 0; i < m; ++i) {
+    const int v = members[i];
+    s.pos[i] = c.pos[v];
+    s.surface_normals[i] = c.surface_normals[v];
+    s.reach2[i] = c.reach2[v];
+    s.sheet_gap[i] = c.sheet_gap[v];
+    if (!c.normals.empty()) s.normals[i] = c.normals[v];
+    const int* nb = c.neighbours(v);
+    int* dst = s.knn.data() + static_cast<std::size_t>(i) * c.k;
+    for (int e = 0; e < c.neighbourCount(v); ++e)
+      if (plan.core[nb[e]]) dst[s.knn_count[i]++] = plan.local[nb[e]];
+  }
+  for (const auto& [v, n] : c.sheet_planes)
+    if (plan.core[v] && plan.block_of[v] == b) s.sheet_planes.emplace_back(plan.local[v], n);
+  s.median_reach = c.median_reach;
+  s.usable_count = static_cast<std::size_t>(m);
+  s.spacing = c.spacing;
+  s.centre = c.centre;
+  return s;
+}
+
+// Union-find with the parity of each element relative to its root.
+class ParityForest {
+public:
+  explicit ParityForest(int n) : parent_(n), parity_(n, 0), rank_(n, 0) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  int find(int x, int& parity) const {
+    parity = 0;
+    while (parent_[x] != x) {
+      parity ^= parity_[x];
+      x = parent_[x];
+    }
+    return x;
+  }
+  /// Joins a and b so that their parities differ by `odd`; false when already joined.
+  bool join(int a, int b, int odd) {
+    int pa = 0, pb = 0;
+    a = find(a, pa);
+    b = find(b, pb);
+    if (a == b) return false;
+    if (rank_[a] < rank_[b]) std::swap(a, b);
+    parent_[b] = a;
+    parity_[b] = static_cast<char>(pa ^ pb ^ odd);
+    if (rank_[a] == rank_[b]) ++rank_[a];
+    return true;
+  }
+
+private:
+  std::vector<int> parent_;
+  std::vector<char> parity_;
+  std::vector<int> rank_;
+};
+
+int findRoot(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// orientAlike(): two patch vertices vote only if the step between them lies within 30 degrees
+// of both their tangent planes; two patches are joined only on votes summing to at least
+// kMinVote (a few pairs of points that agree), not on a stray pair across a gap.
+constexpr float kSideBySide = 0.5f;
+constexpr double kMinVote = 2.0;
+
+// Each block orients its seeds on its own, so a patch may face inwards where its neighbour
+// across the seam faces out, and growth could never join them. The points between blocks see
+// the patches on either side in their lists: each such pair votes with the agreement of their
+// vertex normals, the strongest votes decide (a maximum spanning forest, with parity), and in
+// every set of patches so joined the one holding the highest point keeps its way, as a single
+// run's first seed does (paper §III.A).
+void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>& tris,
+                 const Eigen::Vector3d& up, GrowthObserver* observer) {
+  const int n = static_cast<int>(c.pos.size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const Triangle& t : tris)
+    for (int s = 1; s < 3; ++s) {
+      const int a = findRoot(parent, t[0]), b = findRoot(parent, t[s]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<int> patch(n, -1), label(n, -1);
+  int patches = 0;
+  std::vector<Eigen::Vector3f> normal(n, Eigen::Vector3f::Zero());
+  for (const Triangle& t : tris) {
+    const int root = findRoot(parent, t[0]);
+    if (label[root] < 0) label[root] = patches++;
+    const Eigen::Vector3d w = (c.pos[t[1]] - c.pos[t[0]]).cross(c.pos[t[2]] - c.pos[t[0]]);
+    for (const int v : t) {
+      patch[v] = label[root];
+      normal[v] += w.cast<float>();
+    }
+  }
+  if (patches < 2) return;
+  std::vector<std::tuple<int, int, double>> votes;
+  std::vector<std::pair<int, int>> seen; // (patch, vertex), first of each patch in a list
+  for (int x = 0; x < n; ++x) {
+    if (!c.usable[x] || plan.core[x]) continue;
+    seen.clear();
+    const int* nb = c.neighbours(x);
+    for (int e = 0; e < c.neighbourCount(x); ++e) {
+      const int v = nb[e];
+      if (patch[v] < 0 || normal[v].squaredNorm() == 0) continue;
+      bool known = false;
+      for (const auto& [p, w] : seen) known = known || p == patch[v];
+      if (!known) seen.emplace_back(patch[v], v);
+    }
+    for (std::size_t i = 0; i < seen.size(); ++i)
+      for (std::size_t j = i + 1; j < seen.size(); ++j) {
+        const Eigen::Vector3f na = normal[seen[i].second].normalized();
+        const Eigen::Vector3f nb = normal[seen[j].second].normalized();
+        const Eigen::Vector3f d = (c.pos[seen[j].second] - c.pos[seen[i].second]).cast<float>();
+        // Only patches side by side on one surface: across a gap to a second sheet (a plate's
+        // other face, a surface close by) the two face away from each other by right.
+        if (std::abs(d.dot(na)) > kSideBySide * d.norm() ||
+            std::abs(d.dot(nb)) > kSideBySide * d.norm())
+          continue;
+        const double agree = na.dot(nb);
+        votes.emplace_back(std::min(seen[i].first, seen[j].first),
+                           std::max(seen[i].first, seen[j].first), agree);
+      }
+  }
+  // Summed per pair of patches, strongest first (ties by the patches, so the order is fixed).
+  std::sort(votes.begin(), votes.end());
+  std::vector<std::tuple<double, int, int, char>> ranked; // (-|sum|, a, b, disagree)
+  for (std::size_t i = 0; i < votes.size();) {
+    double sum = 0;
+    std::size_t j = i;
+    for (; j < votes.size() && std::get<0>(votes[j]) == std::get<0>(votes[i]) &&
+           std::get<1>(votes[j]) == std::get<1>(votes[i]);
+         ++j)
+      sum += std::get<2>(votes[j]);
+    if (std::abs(sum) >= kMinVote)
+      ranked.emplace_back(-std::abs(sum), std::get<0>(votes[i]), std::get<1>(votes[i]),
+                          static_cast<char>(sum < 0));
+    i = j;
+  }
+  std::sort(ranked.begin(), ranked.end());
+  ParityForest forest(patches);
+  for (const auto& [weight, a, b, flip] : ranked) forest.join(a, b, flip);
+  // The highest point of each set of patches, by its height along `up`, then its index.
+  std::vector<int> top(patches, -1);
+  for (int v = 0; v < n; ++v) {
+    if (patch[v] < 0) continue;
+    int parity = 0;
+    const int root = forest.find(patch[v], parity);
+    const int t = top[root];
+    if (t < 0 || c.pos[v].dot(up) > c.pos[t].dot(up)) top[root] = v;
+  }
+  std::vector<char> flip(patches, 0);
+  for (int p = 0; p < patches; ++p) {
+    int parity = 0, ref_parity = 0;
+    const int root = forest.find(p, parity);
+    forest.find(patch[top[root]], ref_parity);
+    flip[p] = static_cast<char>(parity != ref_parity);
+  }
+  for (Triangle& t : tris)
+    if (flip[patch[t[0]]]) {
+      if (observer) observer->removed(t);
+      std::swap(t[1], t[2]);
+      if (observer) observer->triangle(t, -1, -1);
+    }
+}
+
+// Cells of about a triangle's size, in which triangles of two blocks may meet.
+constexpr double kContestCell = 2.0;
+// Triangles whose box spans more cells than this (outliers' long edges) are tested outright.
+constexpr std::int64_t kMaxContestCells = 64;
+
+std::vector<char> contested(const PreparedCloud& c, const std::vector<Triangle>& tris,
+                            const std::vector<int>& block_of_triangle) {
+  const double cell = kContestCell * std::max(1.0, c.median_reach);
+  // 21 bits an axis; cells beyond that (far outliers) share keys, which only tests more.
+  const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    const auto bits = [](std::int64_t v) {
+      return static_cast<std::uint64_t>(std::clamp<std::int64_t>(v + (1 << 20), 0, (1 << 21) - 1));
+    };
+    return bits(x) << 42 | bits(y) << 21 | bits(z);
+  };
+  std::vector<char> out(tris.size(), 0);
+  // Calls f(cell key) for every cell of triangle t's box; false when there are too many.
+  const auto cells = [&](const Triangle& t, auto&& f) {
+    Eigen::Vector3d lo = c.pos[t[0]].cwiseMin(c.pos[t[1]]).cwiseMin(c.pos[t[2]]);
+    Eigen::Vector3d hi = c.pos[t[0]].cwiseMax(c.pos[t[1]]).cwiseMax(c.pos[t[2]]);
+    std::int64_t a[3], b[3];
+    for (int d = 0; d < 3; ++d) {
+      a[d] = static_cast<std::int64_t>(std::floor(lo[d] / cell));
+      b[d] = static_cast<std::int64_t>(std::floor(hi[d] / cell));
+    }
+    if ((b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1) > kMaxContestCells) return false;
+    for (std::int64_t x = a[0]; x <= b[0]; ++x)
+      for (std::int64_t y = a[1]; y <= b[1]; ++y)
+        for (std::int64_t z = a[2]; z <= b[2]; ++z) f(key(x, y, z));
+    return true;
+  };
+  std::vector<std::pair<std::uint64_t, int>> owners;
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    if (!cells(tris[t], [&](std::uint64_t k) { owners.emplace_back(k, block_of_triangle[t]); }))
+      out[t] = 1;
+  std::sort(owners.begin(), owners.end());
+  owners.erase(std::unique(owners.begin(), owners.end()), owners.end());
+  std::vector<std::uint64_t> shared;
+  for (std::size_t i = 1; i < owners.size(); ++i)
+    if (owners[i].first == owners[i - 1].first &&
+        (shared.empty() || shared.back() != owners[i].first))
+      shared.push_back(owners[i].first);
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    if (!out[t])
+      cells(tris[t], [&](std::uint64_t k) {
+        out[t] = out[t] || std::binary_search(shared.begin(), shared.end(), k);
+      });
+  return out;
+}
+
+} // namespace
+
+std::vector<int> planBlocks(const PreparedCloud& cloud, int block_points) {
+  const int n = static_cast<int>(cloud.pos.size());
+  const std::size_t usable = cloud.usable_count;
+  const std::size_t blocks =
+      block_points > 0 ? std::max<std::size_t>(1, usable / static_cast<std::size_t>(block_points))
+                       : 1;
+  std::vector<int> starts{0};
+  std::size_t seen = 0, next = 1;
+  for (int v = 0; v < n && next < blocks; ++v) {
+    seen += cloud.usable[v];
+    if (seen * blocks >= next * usable) {
+      starts.push_back(v + 1);
+      ++next;
+    }
+  }
+  starts.push_back(n);
+  return starts;
+}
+
+BlockMeshes growBlocks(const PreparedCloud& cloud, const std::vector<int>& starts,
+                       const Parameters& params, const EngineCallbacks& callbacks) {
+  const Plan plan = corePoints(cloud, starts);
+  const int blocks = static_cast<int>(plan.members.size());
+  std::vector<std::vector<Triangle>> meshes(blocks);
+  std::atomic<bool> cancel{false};
+  std::vector<std::atomic<std::size_t>> used(blocks), made(blocks);
+  for (int b = 0; b < blocks; ++b) used[b] = made[b] = 0;
+
+  const auto grow = [&](int b) {
+    if (cancel) return;
+    const PreparedCloud slice = sliceOf(cloud, plan, b);
+    EngineCallbacks local;
+    std::unique_ptr<IndexMappingObserver<std::vector<int>>> mapped;
+    if (callbacks.observer) {
+      mapped = std::make_unique<IndexMappingObserver<std::vector<int>>>(*callbacks.observer,
+                                                                        plan.members[b]);
+      local.observer = mapped.get();
+    }
+    // Every block tells its progress; the calling thread (OpenMP's thread 0) passes the sum on.
+    local.progress = [&, b](const Progress& p) {
+      used[b] = p.done;
+      made[b] = p.triangles;
+      bool caller = true;
+#ifdef _OPENMP
+      caller = omp_get_thread_num() == 0;
+#endif
+      if (caller && callbacks.progress && !cancel) {
+        Progress all = p;
+        all.done = all.triangles = 0;
+        for (int a = 0; a < blocks; ++a) {
+          all.done += used[a];
+          all.triangles += made[a];
+        }
+        all.total = cloud.usable_count;
+        if (!callbacks.progress(all)) cancel = true;
+      }
+      return !cancel;
+    };
+    Grower g(slice, params, local);
+    if (g.reportProgress("growth")) g.run();
+    const auto& tris = g.mesh().triangles();
+    auto& out = meshes[b];
+    for (std::size_t t = 0; t < tris.size(); ++t)
+      if (g.mesh().alive(static_cast<int>(t)))
+        out.push_back({plan.members[b][tris[t][0]], plan.members[b][tris[t][1]],
+                       plan.members[b][tris[t][2]]});
+  };
+  if (callbacks.observer) {
+    for (int b = 0; b < blocks; ++b) grow(b);
+  } else {
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1)
+#endif
+    for (int b = 0; b < blocks; ++b) grow(b);
+  }
+
+  BlockMeshes out;
+  out.cancelled = cancel;
+  std::size_t total = 0;
+  for (const auto& m : meshes) total += m.size();
+  out.triangles.reserve(total);
+  std::vector<int> block_of_triangle;
+  block_of_triangle.reserve(total);
+  for (int b = 0; b < blocks; ++b) {
+    out.triangles.insert(out.triangles.end(), meshes[b].begin(), meshes[b].end());
+    block_of_triangle.insert(block_of_triangle.end(), meshes[b].size(), b);
+    meshes[b] = std::vector<Triangle>();
+  }
+  orientAlike(cloud, plan, out.triangles, params.up, callbacks.observer);
+  out.contested = contested(cloud, out.triangles, block_of_triangle);
+  return out;
+}
+
+void dropTriangles(BlockMeshes& mesh, const std::vector<int>& drop, int vertex_count,
+                   GrowthObserver* observer) {
+  std::vector<char> gone(mesh.triangles.size(), 0);
+  for (const int t : drop) gone[t] = 1;
+  // Dropping can leave a vertex with two fans; the smaller ones go, until none is left.
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<int> first(vertex_count + 1, 0), at;
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (!gone[t])
+        for (const int v : mesh.triangles[t]) ++first[v + 1];
+    std::partial_sum(first.begin(), first.end(), first.begin());
+    at.resize(first.back());
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (!gone[t])
+        for (const int v : mesh.triangles[t]) at[fill[v]++] = static_cast<int>(t);
+    std::vector<int> fan;
+    for (int v = 0; v < vertex_count; ++v) {
+      const int begin = first[v], end = first[v + 1];
+      if (end - begin < 2) continue;
+      // Fans: triangles at v joined when they share a second vertex.
+      fan.assign(end - begin, 0);
+      std::iota(fan.begin(), fan.end(), 0);
+      for (int i = begin; i < end; ++i)
+        for (int j = i + 1; j < end; ++j) {
+          int shared = 0;
+          for (const int x : mesh.triangles[at[i]])
+            shared +=
+                x != v && std::count(mesh.triangles[at[j]].begin(), mesh.triangles[at[j]].end(), x);
+          if (shared > 0) {
+            const int a = findRoot(fan, i - begin), b = findRoot(fan, j - begin);
+            if (a != b) fan[std::max(a, b)] = std::min(a, b);
+          }
+        }
+      std::vector<int> size(end - begin, 0);
+      for (int i = 0; i < end - begin; ++i) ++size[findRoot(fan, i)];
+      int keep = 0;
+      for (int i = 0; i < end - begin; ++i)
+        if (size[i] > size[keep]) keep = i;
+      for (int i = 0; i < end - begin; ++i)
+        if (findRoot(fan, i) != keep && !gone[at[begin + i]]) {
+          gone[at[begin + i]] = 1;
+          changed = true;
+        }
+    }
+  }
+  std::size_t kept = 0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (gone[t]) {
+      if (observer) observer->removed(mesh.triangles[t]);
+      continue;
+    }
+    mesh.triangles[kept] = mesh.triangles[t];
+    mesh.contested[kept] = mesh.contested[t];
+    ++kept;
+  }
+  mesh.triangles.resize(kept);
+  mesh.contested.resize(kept);
+}
+
+} // namespace detail
+} // namespace pcl_ipd

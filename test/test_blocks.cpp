@@ -1,0 +1,165 @@
+// Partitioned growth (docs/algorithm.md §8): the mesh does not depend on the thread count, the
+// seams between blocks leave no trace in the topology, and cancel, observers and every
+// guarantee work as in a single block.
+#include "run_ipd.h"
+
+#include <pcl_ipd/engine/reconstruct.h>
+#include <support/mesh_checker.h>
+#include <support/shapes.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <ostream>
+#include <set>
+#include <string>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace pcl_ipd_test {
+namespace {
+
+pcl_ipd::Parameters blocksOf(int points) {
+  pcl_ipd::Parameters p;
+  p.block_points = points;
+  return p;
+}
+
+int genus(const MeshReport& m) {
+  return std::accumulate(m.component_genus.begin(), m.component_genus.end(), 0);
+}
+
+struct Case {
+  std::string name;
+  Sampling sampling;
+};
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " " << samplingName(c.sampling);
+}
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+  return info.param.name + "_" + samplingName(info.param.sampling);
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (const char* name :
+       {"sphere", "torus", "genus2", "planeWithHole", "twoSpheres", "thinSlab", "nonUniformSphere"})
+    for (const Sampling s : {Sampling::BlueNoise, Sampling::Random}) out.push_back({name, s});
+  // Not the blue-noise cube: at this size its front folds round a crease and comes back under
+  // a face in one block as in one run (0.3 to 4 % of the triangles face inwards, bounded by a
+  // long loop), and where that happens depends on the order of growth.
+  out.push_back({"cube", Sampling::Random});
+  return out;
+}
+
+class Blocks : public ::testing::TestWithParam<Case> {};
+
+// Eight blocks against one: components, handles and holes within 1 % (+1) of the single
+// block's, every guarantee kept.
+TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
+  const Case& c = GetParam();
+  Sample s;
+  for (const auto& [shape, make] : allSamplers(c.sampling))
+    if (shape == c.name) s = make(40000, 11);
+  ASSERT_FALSE(s.points.empty());
+  const pcl_ipd::Result one = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(0));
+  const pcl_ipd::Result eight = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(5000));
+  ASSERT_TRUE(eight.ok) << eight.message;
+  EXPECT_EQ(one.blocks, 1);
+  EXPECT_GE(eight.blocks, 7); // blue noise keeps a few points fewer than asked
+  const MeshReport a = checkMesh(s.points, one.triangles, false);
+  const MeshReport b = checkMesh(s.points, eight.triangles);
+  EXPECT_TRUE(b.isCleanManifold()) << b.summary();
+  const auto within = [](std::size_t blocks, std::size_t single) {
+    return blocks <= single + single / 100 + 1;
+  };
+  EXPECT_TRUE(within(b.components, a.components)) << b.summary() << "\none block: " << a.summary();
+  EXPECT_TRUE(within(b.boundary_loops, a.boundary_loops))
+      << b.summary() << "\none block: " << a.summary();
+  EXPECT_TRUE(within(static_cast<std::size_t>(genus(b)), static_cast<std::size_t>(genus(a))))
+      << b.summary() << "\none block: " << a.summary();
+  EXPECT_GE(b.vertices_used + b.vertices_used / 1000 + 2, a.vertices_used);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, Blocks, ::testing::ValuesIn(cases()), caseName);
+
+// The blocks depend on the points alone: one thread or two, the same mesh, bit for bit.
+TEST(Blocks, SameMeshOnOneOrTwoThreads) {
+#ifndef _OPENMP
+  GTEST_SKIP() << "built without OpenMP: one thread only";
+#else
+  const int threads = omp_get_max_threads();
+  for (const auto& s : {sphere(30000, 2, 1.0, Eigen::Vector3d::Zero(), Sampling::Random),
+                        cube(30000, 3, 1.0, Sampling::Random)}) {
+    omp_set_num_threads(1);
+    const pcl_ipd::Result single = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(4000));
+    omp_set_num_threads(2);
+    const pcl_ipd::Result two = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(4000));
+    omp_set_num_threads(threads);
+    ASSERT_TRUE(single.ok) << single.message;
+    EXPECT_GT(single.blocks, 1);
+    EXPECT_EQ(single.triangles, two.triangles);
+    EXPECT_EQ(single.states, two.states);
+    EXPECT_EQ(single.boundary_loops, two.boundary_loops);
+  }
+#endif
+}
+
+// A cancel while the blocks grow stops them all, and leaves a consistent partial mesh.
+TEST(Blocks, CancelStopsEveryBlock) {
+  const Sample s = sphere(40000, 4);
+  const std::size_t quarter = s.points.size() / 2; // of about 2n triangles
+  pcl_ipd::EngineCallbacks cb;
+  bool growth_seen = false;
+  cb.progress = [&](const pcl_ipd::Progress& p) {
+    growth_seen = growth_seen || std::string(p.stage) == "growth";
+    return !(std::string(p.stage) == "growth" && p.triangles > quarter);
+  };
+  const pcl_ipd::Result r = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(5000), cb);
+  EXPECT_TRUE(growth_seen);
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_LT(r.triangles.size(), s.points.size());
+  EXPECT_TRUE(checkMesh(s.points, r.triangles).isCleanManifold());
+}
+
+// With an observer the blocks grow in turn on the calling thread, and triangle() minus
+// removed() events replay the final mesh, as in one block.
+TEST(Blocks, ObserverEventsReplayTheMesh) {
+  struct Replay : pcl_ipd::GrowthObserver {
+    std::multiset<std::array<int, 3>> mesh;
+    void triangle(const std::array<int, 3>& t, int, int) override { mesh.insert(t); }
+    void removed(const std::array<int, 3>& t) override {
+      const auto it = mesh.find(t);
+      ASSERT_NE(it, mesh.end());
+      mesh.erase(it);
+    }
+  } replay;
+  const Sample s = torus(20000, 5, 1.0, 0.4, Sampling::Random);
+  pcl_ipd::EngineCallbacks cb;
+  cb.observer = &replay;
+  const pcl_ipd::Result r = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(4000), cb);
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(r.blocks, 1);
+  const std::multiset<std::array<int, 3>> final_mesh(r.triangles.begin(), r.triangles.end());
+  EXPECT_EQ(replay.mesh, final_mesh);
+  // And the mesh is the one grown without an observer.
+  EXPECT_EQ(pcl_ipd::reconstructPoints(s.points, {}, blocksOf(4000)).triangles, r.triangles);
+}
+
+TEST(Blocks, BlockSizeIsValidated) {
+  EXPECT_TRUE(pcl_ipd::validateParameters(blocksOf(0)).empty());
+  EXPECT_TRUE(pcl_ipd::validateParameters(blocksOf(pcl_ipd::kMinBlockPoints)).empty());
+  EXPECT_NE(pcl_ipd::validateParameters(blocksOf(10)).find("block size"), std::string::npos);
+  EXPECT_NE(pcl_ipd::validateParameters(blocksOf(-1)).find("block size"), std::string::npos);
+  // A cloud smaller than two blocks is one block.
+  const Sample s = sphere(3000, 6);
+  EXPECT_EQ(pcl_ipd::reconstructPoints(s.points, {}, blocksOf(2000)).blocks, 1);
+}
+
+} // namespace
+} // namespace pcl_ipd_test

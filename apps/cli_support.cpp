@@ -8,6 +8,7 @@
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -695,6 +696,96 @@ bool hasDoubleCoordinates(const pcl::PCLPointCloud2& cloud, const FieldLayout& l
       return true;
   }
   return false;
+}
+
+std::string readPose(const std::string& path, Eigen::Matrix4d& pose) {
+  std::ifstream in(path);
+  if (!in) return "cannot read the pose file '" + path + "': " + std::strerror(errno);
+  std::vector<double> values;
+  for (std::string word; in >> word && values.size() <= 16;) {
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(v))
+      return "the pose file '" + path + "' holds '" + word + "', not a number";
+    values.push_back(v);
+  }
+  if (values.size() != 16)
+    return "the pose file '" + path + "' must hold 16 numbers (a 4x4 matrix), not " +
+           (values.size() > 16 ? std::string("more") : std::to_string(values.size()));
+  for (int i = 0; i < 16; ++i) pose(i / 4, i % 4) = values[i];
+  if (!pose.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
+    return "the pose in '" + path + "' is not rigid: its last row must be 0 0 0 1";
+  return {};
+}
+
+namespace {
+
+template <typename T> void store(std::uint8_t* p, T v) {
+  std::memcpy(p, &v, sizeof(T));
+}
+
+} // namespace
+
+std::string transformCloud(pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+                           const Eigen::Matrix4d& pose) {
+  const auto& f = cloud.fields;
+  const auto movable = [&](int i) {
+    return f[i].datatype == Field::FLOAT32 || f[i].datatype == Field::FLOAT64;
+  };
+  for (const int i : {layout.x, layout.y, layout.z})
+    if (!movable(i)) return "coordinate field '" + f[i].name + "' is not float or double";
+  const bool normals =
+      layout.hasNormals() && movable(layout.nx) && movable(layout.ny) && movable(layout.nz);
+  const auto write = [&](std::uint8_t* p, int i, double v) {
+    if (f[i].datatype == Field::FLOAT32)
+      store(p + f[i].offset, static_cast<float>(v));
+    else
+      store(p + f[i].offset, v);
+  };
+  const Eigen::Matrix3d r = pose.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = pose.topRightCorner<3, 1>();
+  for (std::size_t k = 0; k < pointCount(cloud); ++k) {
+    auto* p = const_cast<std::uint8_t*>(pointData(cloud, k));
+    const auto vec = [&](int x, int y, int z) {
+      return Eigen::Vector3d(readValue(p + f[x].offset, f[x].datatype),
+                             readValue(p + f[y].offset, f[y].datatype),
+                             readValue(p + f[z].offset, f[z].datatype));
+    };
+    const Eigen::Vector3d q = r * vec(layout.x, layout.y, layout.z) + t;
+    write(p, layout.x, q.x());
+    write(p, layout.y, q.y());
+    write(p, layout.z, q.z());
+    if (!normals) continue;
+    const Eigen::Vector3d n = r * vec(layout.nx, layout.ny, layout.nz);
+    write(p, layout.nx, n.x());
+    write(p, layout.ny, n.y());
+    write(p, layout.nz, n.z());
+  }
+  return {};
+}
+
+std::string appendCloud(pcl::PCLPointCloud2& cloud, const pcl::PCLPointCloud2& more) {
+  const auto same = [](const pcl::PCLPointField& a, const pcl::PCLPointField& b) {
+    return a.name == b.name && a.datatype == b.datatype && a.count == b.count &&
+           a.offset == b.offset;
+  };
+  if (cloud.fields.size() != more.fields.size() || cloud.point_step != more.point_step ||
+      !std::equal(cloud.fields.begin(), cloud.fields.end(), more.fields.begin(), same))
+    return "the fields differ (" + fieldNames(cloud) + " against " + fieldNames(more) + ")";
+  if (const std::string bad = checkLayout(more); !bad.empty()) return bad;
+  std::vector<std::uint8_t> data;
+  data.reserve((pointCount(cloud) + pointCount(more)) * cloud.point_step);
+  for (const pcl::PCLPointCloud2* c : {static_cast<const pcl::PCLPointCloud2*>(&cloud), &more})
+    for (std::size_t k = 0; k < pointCount(*c); ++k) {
+      const std::uint8_t* p = pointData(*c, k);
+      data.insert(data.end(), p, p + c->point_step);
+    }
+  cloud.width = static_cast<std::uint32_t>(pointCount(cloud) + pointCount(more));
+  cloud.height = 1;
+  cloud.row_step = cloud.width * cloud.point_step;
+  cloud.is_dense = cloud.is_dense && more.is_dense;
+  cloud.data = std::move(data);
+  return {};
 }
 
 std::string saveMesh(const std::string& path, FileFormat format, const pcl::PCLPointCloud2& cloud,

@@ -78,6 +78,19 @@ template <typename PointT> std::size_t countFinite(const pcl::PointCloud<PointT>
   return n;
 }
 
+/// \brief Reads a rigid pose: 16 numbers, a 4x4 matrix row by row (as KITTI or fast_gicp
+/// write them), whose last row is 0 0 0 1. \return "" or what is wrong with the file.
+std::string readPose(const std::string& path, Eigen::Matrix4d& pose);
+
+/// \brief Applies `pose` to the coordinates (and normals) of every point, in place. Only
+/// float and double coordinates can be moved. \return "" or why not.
+std::string transformCloud(pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+                           const Eigen::Matrix4d& pose);
+
+/// \brief Appends the points of `more` to `cloud` as one unorganized cloud; both must have the
+/// same fields (names, types, counts, offsets). \return "" or why not.
+std::string appendCloud(pcl::PCLPointCloud2& cloud, const pcl::PCLPointCloud2& more);
+
 struct WriteOptions {
   bool binary = true; ///< PLY only: OBJ is always text, VTK always binary (NaN-safe)
 };

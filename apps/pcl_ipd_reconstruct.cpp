@@ -83,6 +83,10 @@ struct Options {
   std::string input;
   std::string output;
   pcl_ipd::Parameters params;
+  /// Scans meshed in turn after the input, each with the file of its pose (may be empty).
+  std::vector<std::pair<std::string, std::string>> adds;
+  int slices = 0;       ///< > 1: the input cut into this many slices, meshed in turn
+  bool compare = false; ///< time a full run on the same points after every step too
   bool ascii = false;
   bool json = false;
   bool quiet = false;
@@ -90,26 +94,36 @@ struct Options {
 };
 
 void printUsage(std::FILE* out, const char* program) {
-  std::fprintf(out,
-               "Usage: %s input.{pcd,ply} output.{ply,obj,vtk} [options]\n"
-               "\n"
-               "Triangulates an unorganized point cloud by improved IPD region growing. The mesh\n"
-               "keeps every point and field of the input cloud; its faces index those points.\n"
-               "A PLY mesh is read for its vertices only.\n"
-               "\n"
-               "Options:\n"
-               "%s"
-               "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
-               " VTK binary)\n"
-               "  -json                 print the report as one JSON object on stdout\n"
-               "  -progress             show the progress bar even if stderr is not a terminal\n"
-               "  -q                    quiet: no progress bar\n"
-               "  -h, --help            print this help and exit\n"
-               "\n"
-               "Exit status: 0 done, 1 input/output error, 2 bad arguments,\n"
-               "130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM, at any stage (a partial mesh\n"
-               "is written once triangulation has started; a second signal ends at once).\n",
-               program, pcl_ipd_cli::reconstructionOptionsHelp().c_str());
+  std::fprintf(
+      out,
+      "Usage: %s input.{pcd,ply} output.{ply,obj,vtk} [options]\n"
+      "\n"
+      "Triangulates an unorganized point cloud by improved IPD region growing. The mesh\n"
+      "keeps every point and field of the input cloud; its faces index those points.\n"
+      "A PLY mesh is read for its vertices only.\n"
+      "\n"
+      "Options:\n"
+      "%s"
+      "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
+      " VTK binary)\n"
+      "  -json                 print the report as one JSON object on stdout\n"
+      "  -progress             show the progress bar even if stderr is not a terminal\n"
+      "  -q                    quiet: no progress bar\n"
+      "  -h, --help            print this help and exit\n"
+      "\n"
+      "Sequences (a growing mesh: each step appends points and resumes growth from the\n"
+      "mesh so far, which stays as it is):\n"
+      "  -add scan.{pcd,ply}[,pose.txt]\n"
+      "                        after the input, mesh this scan too (repeatable); the\n"
+      "                        pose is a 4x4 matrix taking the scan into the input's\n"
+      "                        frame; the scan must have the input's fields\n"
+      "  -slices <n>           mesh the input in n slices along its longest axis, in turn\n"
+      "  -compare              after every step, also time one run on all its points\n"
+      "\n"
+      "Exit status: 0 done, 1 input/output error, 2 bad arguments,\n"
+      "130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM, at any stage (a partial mesh\n"
+      "is written once triangulation has started; a second signal ends at once).\n",
+      program, pcl_ipd_cli::reconstructionOptionsHelp().c_str());
 }
 
 // --- argument parsing -------------------------------------------------------------------------
@@ -135,6 +149,19 @@ Options parseArguments(int argc, char** argv) {
       o.force_progress = true;
     } else if (arg == "-q") {
       o.quiet = true;
+    } else if (arg == "-add") {
+      const std::string v = value();
+      const std::size_t comma = v.find(',');
+      o.adds.emplace_back(v.substr(0, comma),
+                          comma == std::string::npos ? std::string() : v.substr(comma + 1));
+      const auto f = pcl_ipd_cli::formatFromPath(o.adds.back().first);
+      if (f != pcl_ipd_cli::FileFormat::PCD && f != pcl_ipd_cli::FileFormat::PLY)
+        throw UsageError{"-add: scan '" + o.adds.back().first + "' must end in .pcd or .ply"};
+    } else if (arg == "-slices") {
+      o.slices = pcl_ipd_cli::parseInt(arg, value());
+      if (o.slices < 2 || o.slices > 1000) throw UsageError{"-slices must be in [2, 1000]"};
+    } else if (arg == "-compare") {
+      o.compare = true;
     } else if (arg.size() > 1 && arg[0] == '-') {
       throw UsageError{"unknown option '" + arg + "' (see -h)"};
     } else {
@@ -146,6 +173,9 @@ Options parseArguments(int argc, char** argv) {
                      " file argument(s) (see -h)"};
   o.input = files[0];
   o.output = files[1];
+  if (o.slices > 0 && !o.adds.empty()) throw UsageError{"-slices and -add do not mix"};
+  if (o.compare && o.slices == 0 && o.adds.empty())
+    throw UsageError{"-compare needs a sequence (-add or -slices)"};
 
   using pcl_ipd_cli::FileFormat;
   const FileFormat in = pcl_ipd_cli::formatFromPath(o.input);
@@ -240,11 +270,11 @@ struct Outcome {
 // are written back, or the written mesh is not the one that was checked.
 Outcome reconstruct(const std::vector<Eigen::Vector3d>& points,
                     const std::vector<Eigen::Vector3d>& normals, const pcl_ipd::Parameters& params,
-                    ProgressBar& bar) {
+                    ProgressBar& bar, const pcl_ipd::GivenMesh& given = {}) {
   pcl_ipd::EngineCallbacks callbacks;
   callbacks.progress = [&bar](const pcl_ipd::Progress& p) { return bar.update(p); };
   Outcome out;
-  out.summary = pcl_ipd::reconstructPoints(points, normals, params, callbacks);
+  out.summary = pcl_ipd::resumeFromMesh(points, normals, given, params, callbacks);
   bar.finish();
   for (const auto& w : out.summary.warnings) print_warn("Warning: %s\n", w.c_str());
 
@@ -328,7 +358,18 @@ struct Report {
   bool interrupted = false;
 };
 
-void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) {
+struct Step {
+  std::size_t points = 0; ///< in the cloud at this step
+  std::size_t added = 0;
+  double seconds = 0;      ///< the resumed run
+  double full_seconds = 0; ///< one run on the same points (-compare), else 0
+  std::size_t triangles = 0, loops = 0, full_loops = 0;
+  int components = 0, full_components = 0;
+  long genus = 0, full_genus = 0;
+};
+
+void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p,
+               const std::vector<Step>& steps) {
   const auto& t = o.summary.times;
   const double used_pct = o.usable ? 100.0 * o.used / o.usable : 0.0;
   std::string s;
@@ -395,6 +436,24 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p) 
   add("dropped_fields", dropped);
   add("message", jsonString(o.summary.message));
   add("cancelled", (o.cancelled || r.interrupted) ? "true" : "false");
+  if (!steps.empty()) {
+    std::string seq = "[";
+    for (const Step& st : steps) {
+      if (seq.size() > 1) seq += ",";
+      seq += "{\"points\":" + count(st.points) + ",\"added\":" + count(st.added) +
+             ",\"seconds\":" + jsonNumber(st.seconds) + ",\"triangles\":" + count(st.triangles) +
+             ",\"boundary_loops\":" + count(st.loops) +
+             ",\"components\":" + std::to_string(st.components) +
+             ",\"genus\":" + std::to_string(st.genus);
+      if (st.full_seconds > 0)
+        seq += ",\"one_run\":{\"seconds\":" + jsonNumber(st.full_seconds) +
+               ",\"boundary_loops\":" + count(st.full_loops) +
+               ",\"components\":" + std::to_string(st.full_components) +
+               ",\"genus\":" + std::to_string(st.full_genus) + "}";
+      seq += "}";
+    }
+    add("sequence", seq + "]");
+  }
   s += "}\n";
   std::fputs(s.c_str(), stdout);
 }
@@ -430,6 +489,80 @@ void printText(const Report& r, const Outcome& o) {
               r.write_seconds, r.total_seconds);
   if (!o.summary.message.empty()) std::printf("Message:         %s\n", o.summary.message.c_str());
   if (o.cancelled || r.interrupted) std::printf("cancelled\n");
+}
+
+// --- sequences -------------------------------------------------------------------------------
+
+/// Handles the mesh adds: (2 * components - chi - loops) / 2, chi = V - E + F.
+long genusOf(const std::vector<pcl::Vertices>& polygons, std::size_t loops, int components) {
+  std::vector<std::uint64_t> edges;
+  std::vector<std::uint32_t> vertices;
+  for (const auto& poly : polygons)
+    for (std::size_t s = 0; s < poly.vertices.size(); ++s) {
+      const auto a = static_cast<std::uint64_t>(poly.vertices[s]);
+      const auto b = static_cast<std::uint64_t>(poly.vertices[(s + 1) % poly.vertices.size()]);
+      edges.push_back(std::min(a, b) << 32 | std::max(a, b));
+      vertices.push_back(poly.vertices[s]);
+    }
+  std::sort(edges.begin(), edges.end());
+  std::sort(vertices.begin(), vertices.end());
+  const long e = std::unique(edges.begin(), edges.end()) - edges.begin();
+  const long v = std::unique(vertices.begin(), vertices.end()) - vertices.begin();
+  const long chi = v - e + static_cast<long>(polygons.size());
+  return (2L * components - chi - static_cast<long>(loops)) / 2;
+}
+
+/// The points of each step: the input's and those of every scan so far, or the slices so far
+/// (the others are left out as NaN, so that indices stay those of the cloud).
+std::vector<std::vector<char>> sequenceMasks(const Options& o,
+                                             const std::vector<Eigen::Vector3d>& points,
+                                             const std::vector<std::size_t>& scan_ends) {
+  const std::size_t n = points.size();
+  std::vector<std::vector<char>> masks;
+  if (o.slices > 1) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < n; ++i)
+      if (points[i].allFinite()) {
+        lo = lo.cwiseMin(points[i]);
+        hi = hi.cwiseMax(points[i]);
+        order.push_back(i);
+      }
+    int axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return points[a][axis] < points[b][axis];
+    });
+    std::vector<char> mask(n, 0);
+    for (int s = 0; s < o.slices; ++s) {
+      const std::size_t from = order.size() * s / o.slices, to = order.size() * (s + 1) / o.slices;
+      for (std::size_t k = from; k < to; ++k) mask[order[k]] = 1;
+      masks.push_back(mask);
+    }
+  } else {
+    for (const std::size_t end : scan_ends) {
+      std::vector<char> mask(n, 0);
+      std::fill(mask.begin(), mask.begin() + static_cast<std::ptrdiff_t>(end), 1);
+      masks.push_back(std::move(mask));
+    }
+  }
+  return masks;
+}
+
+void printSteps(const std::vector<Step>& steps) {
+  std::printf("Step  points     added     resumed [s]  triangles  loops  comp.  genus");
+  const bool full = !steps.empty() && steps.back().full_seconds > 0;
+  if (full) std::printf("  | one run [s]  loops  comp.  genus");
+  std::printf("\n");
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const Step& s = steps[k];
+    std::printf("%4zu  %-9zu  %-8zu  %11.3f  %9zu  %5zu  %5d  %5ld", k + 1, s.points, s.added,
+                s.seconds, s.triangles, s.loops, s.components, s.genus);
+    if (full)
+      std::printf("  | %11.3f  %5zu  %5d  %5ld", s.full_seconds, s.full_loops, s.full_components,
+                  s.full_genus);
+    std::printf("\n");
+  }
 }
 
 /// Fails early, before minutes of work, if the output cannot be created; leaves no file behind.
@@ -496,6 +629,25 @@ int run(const Options& o) {
     return kExitFailure;
   }
 
+  // Scans to add go after the input's points, in the input's frame.
+  std::vector<std::size_t> scan_ends{r.points_total};
+  for (const auto& [file, pose_file] : o.adds) {
+    pcl::PCLPointCloud2 scan;
+    std::string problem = pcl_ipd_cli::loadCloud(file, scan, nullptr, &g_interrupted);
+    Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+    if (problem.empty() && !pose_file.empty()) problem = pcl_ipd_cli::readPose(pose_file, pose);
+    if (problem.empty() && !pose_file.empty())
+      problem = pcl_ipd_cli::transformCloud(scan, pcl_ipd_cli::findFields(scan), pose);
+    if (problem.empty()) problem = pcl_ipd_cli::appendCloud(cloud, scan);
+    if (!problem.empty()) {
+      if (text) print_info("\n");
+      print_error("-add %s: %s\n", file.c_str(), problem.c_str());
+      return g_interrupted.load() ? interruptedExitCode() : kExitFailure;
+    }
+    scan_ends.push_back(static_cast<std::size_t>(cloud.width) * cloud.height);
+  }
+  r.points_total = scan_ends.back();
+
   // With normals the engine can orient seeds by them.
   std::vector<Eigen::Vector3d> points, normals;
   const bool use_normals = layout.hasNormals() && o.params.use_input_normals;
@@ -521,7 +673,49 @@ int run(const Options& o) {
   const bool draw = !o.quiet && (o.force_progress || isatty(STDERR_FILENO));
   ProgressBar bar(draw);
   if (text) print_info("Triangulating (%s coordinates) ...\n", r.precision.c_str());
-  Outcome outcome = reconstruct(points, normals, o.params, bar);
+  Outcome outcome;
+  std::vector<Step> steps;
+  if (o.slices > 1 || !o.adds.empty()) {
+    // Each step meshes its points resumed from the mesh so far (trusted: this program made it).
+    pcl_ipd::GivenMesh mesh;
+    mesh.trusted = true;
+    std::size_t before = 0;
+    for (const std::vector<char>& mask : sequenceMasks(o, points, scan_ends)) {
+      std::vector<Eigen::Vector3d> in = points;
+      for (std::size_t i = 0; i < in.size(); ++i)
+        if (!mask[i]) in[i] = Eigen::Vector3d::Constant(NAN);
+      Step step;
+      step.points = static_cast<std::size_t>(std::count(mask.begin(), mask.end(), 1));
+      step.added = step.points - before;
+      before = step.points;
+      pcl::console::TicToc clock;
+      clock.tic();
+      outcome = reconstruct(in, normals, o.params, bar, mesh);
+      step.seconds = clock.toc() / 1000.0;
+      step.triangles = outcome.polygons.size();
+      step.loops = outcome.loops;
+      step.components = outcome.components;
+      step.genus = genusOf(outcome.polygons, outcome.loops, outcome.components);
+      if (o.compare && !outcome.cancelled && !g_interrupted.load()) {
+        clock.tic();
+        ProgressBar quiet(false);
+        const Outcome full = reconstruct(in, normals, o.params, quiet);
+        step.full_seconds = clock.toc() / 1000.0;
+        step.full_loops = full.loops;
+        step.full_components = full.components;
+        step.full_genus = genusOf(full.polygons, full.loops, full.components);
+      }
+      steps.push_back(step);
+      if (outcome.cancelled || g_interrupted.load() || !outcome.summary.ok) break;
+      mesh.triangles.clear();
+      for (const auto& poly : outcome.polygons)
+        mesh.triangles.push_back({static_cast<int>(poly.vertices[0]),
+                                  static_cast<int>(poly.vertices[1]),
+                                  static_cast<int>(poly.vertices[2])});
+    }
+  } else {
+    outcome = reconstruct(points, normals, o.params, bar);
+  }
   points = {};
   normals = {};
   r.interrupted = g_interrupted.load();
@@ -555,10 +749,12 @@ int run(const Options& o) {
   }
   r.total_seconds = total.toc() / 1000.0;
 
-  if (o.json)
-    printJson(r, outcome, o.params);
-  else
+  if (o.json) {
+    printJson(r, outcome, o.params, steps);
+  } else {
+    if (!steps.empty()) printSteps(steps);
     printText(r, outcome);
+  }
   std::fflush(stdout);
   // A signal that came while writing leaves the file complete, but the caller asked to stop.
   return cancelled || g_interrupted.load() ? interruptedExitCode() : kExitOk;

@@ -154,6 +154,28 @@ TEST(Resume, ClosedMeshOnAllPointsComesBackUnchanged) {
   for (const auto state : r.states) EXPECT_EQ(state, pcl_ipd::PointState::Fixed);
 }
 
+// A second scan of surface the mesh already holds adds nothing: its points are left free, and
+// no fragments are made in the mesh's gaps from them.
+TEST(Resume, PointsOnTheGivenMeshAreNotMeshedAgain) {
+  const Sample s = sphere(6000, 9);
+  const pcl_ipd::Result one = pcl_ipd::reconstructPoints(s.points, {}, {});
+  ASSERT_EQ(checkMesh(s.points, one.triangles, false).boundary_loops, 0u);
+  Points both = s.points;
+  const Sample again = sphere(2000, 10, 1.0, Eigen::Vector3d::Zero(), Sampling::Random);
+  both.insert(both.end(), again.points.begin(), again.points.end());
+  const pcl_ipd::Result r = pcl_ipd::resumeFromMesh(both, {}, {one.triangles, true}, {});
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.triangles, one.triangles);
+  std::size_t free_points = 0;
+  for (std::size_t v = s.points.size(); v < both.size(); ++v)
+    free_points += r.states[v] == pcl_ipd::PointState::Free;
+  EXPECT_GT(free_points, 1900u);
+  bool told = false;
+  for (const auto& w : r.warnings)
+    told = told || w.find("lie on the given mesh") != std::string::npos;
+  EXPECT_TRUE(told);
+}
+
 // Holes in the given mesh are grown into and closed, but never by touching its triangles.
 TEST(Resume, HolesOfTheGivenMeshAreFilledAroundItsTriangles) {
   const Sample s = sphere(8000, 4);

@@ -295,6 +295,39 @@ bool closeByReplacingRing(Grower& g, const std::vector<Eigen::Vector3d>& pos,
 
 } // namespace
 
+namespace {
+
+// The triangles at the meshed points of p's list, each once.
+void trianglesNear(const MeshState& mesh, const PreparedCloud& cloud, int p,
+                   std::vector<int>& near) {
+  near.clear();
+  const int* nb = cloud.neighbours(p);
+  for (int e = 0; e < cloud.neighbourCount(p); ++e)
+    mesh.forEachEdge(nb[e], [&](int edge, int) {
+      for (int side = 0; side < 2; ++side) {
+        const int t = mesh.edgeTriangle(edge, side);
+        if (t >= 0 && std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
+      }
+    });
+}
+
+} // namespace
+
+std::vector<int> pointsOnFixedMesh(const Grower& grower) {
+  const MeshState& mesh = grower.mesh();
+  const PreparedCloud& cloud = grower.cloud();
+  std::vector<int> covered, near;
+  for (int p = 0; p < static_cast<int>(cloud.pos.size()); ++p) {
+    if (!cloud.usable[p] || mesh.kind(p) != VertexKind::Free) continue;
+    trianglesNear(mesh, cloud, p, near);
+    near.erase(
+        std::remove_if(near.begin(), near.end(), [&](int t) { return t >= mesh.fixedTriangles(); }),
+        near.end());
+    if (triangleUnder(mesh, grower.positions(), p, near, kInsertDepth) >= 0) covered.push_back(p);
+  }
+  return covered;
+}
+
 std::size_t insertFreePoints(Grower& grower) {
   MeshState& mesh = grower.mesh();
   const PreparedCloud& cloud = grower.cloud();
@@ -304,16 +337,7 @@ std::size_t insertFreePoints(Grower& grower) {
   for (int p = 0; p < static_cast<int>(pos.size()); ++p) {
     if (!cloud.usable[p] || mesh.kind(p) != VertexKind::Free) continue;
     if (grower.cancelled()) break;
-    // The triangles at the meshed points of p's list, each once.
-    near.clear();
-    const int* nb = cloud.neighbours(p);
-    for (int e = 0; e < cloud.neighbourCount(p); ++e)
-      mesh.forEachEdge(nb[e], [&](int edge, int) {
-        for (int side = 0; side < 2; ++side) {
-          const int t = mesh.edgeTriangle(edge, side);
-          if (t >= 0 && std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
-        }
-      });
+    trianglesNear(mesh, cloud, p, near);
     const int t = triangleUnder(mesh, pos, p, near, kInsertDepth);
     if (t >= 0 && putInto(grower, t, p)) ++inserted;
   }

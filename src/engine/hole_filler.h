@@ -21,5 +21,10 @@ std::size_t fillSmallHoles(Grower& grower, int max_edges);
 /// triangles into four, where the new triangles obey the same rule; returns how many went in.
 std::size_t insertFreePoints(Grower& grower);
 
+/// The free points that lie over the mesh's fixed triangles (a given mesh, docs/algorithm.md
+/// §7), as near their planes as insertFreePoints() asks: a scan added to a mesh sees surface
+/// the mesh already holds, and meshing those points again would only make slivers in its gaps.
+std::vector<int> pointsOnFixedMesh(const Grower& grower);
+
 } // namespace detail
 } // namespace pcl_ipd

@@ -233,6 +233,22 @@ PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count) 
   return plane;
 }
 
+void dropPoints(PreparedCloud& c, const std::vector<int>& points) {
+  for (const int p : points)
+    if (c.usable[p]) {
+      c.usable[p] = 0;
+      --c.usable_count;
+    }
+  for (int p = 0; p < static_cast<int>(c.pos.size()); ++p) {
+    int* list = c.knn.data() + static_cast<std::size_t>(p) * c.k;
+    int kept = 0;
+    for (int e = 0; e < c.knn_count[p]; ++e)
+      if (c.usable[list[e]]) list[kept++] = list[e];
+    std::fill(list + kept, list + c.knn_count[p], -1);
+    c.knn_count[p] = kept;
+  }
+}
+
 bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message,
                   const ProgressCallback& progress, bool* cancelled) {
   const auto& pts = in.points;

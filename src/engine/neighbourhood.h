@@ -100,6 +100,9 @@ bool emptySectorWider(std::vector<std::pair<double, Eigen::Vector2d>>& dirs, dou
 /// the caller must redo.
 std::vector<int> separateSheets(PreparedCloud& c, const std::vector<Eigen::Vector3d>& lines);
 
+/// Leaves `points` out of the cloud: no longer usable, and gone from every list.
+void dropPoints(PreparedCloud& c, const std::vector<int>& points);
+
 /// Builds the working cloud; sets `message` and returns false when fewer than three distinct
 /// usable points remain, or when `progress` (may be empty; told stage "preparation" between
 /// the passes, which take seconds on large clouds) cancels, which sets *cancelled.

@@ -163,6 +163,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   }
   auto owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
   std::string bad_mesh;
+  std::vector<int> covered; // free points on the given mesh, left out
   if (!given.empty()) {
     detail::Grower::Adoption how;
     if (trusted) how.tested = [](int) { return false; };
@@ -171,6 +172,17 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
       for (std::size_t v = 0; v < cloud.usable.size(); ++v)
         r.states[v] = cloud.usable[v] ? PointState::Free : PointState::None;
       return r;
+    }
+    // Points on surface the given mesh already holds are left out, and the mesh adopted anew
+    // on what remains (docs/algorithm.md §7).
+    covered = detail::pointsOnFixedMesh(*owner);
+    if (!covered.empty()) {
+      owner.reset();
+      detail::dropPoints(cloud, covered);
+      owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
+      owner->adopt(given, how, bad_mesh); // passed once; dropping free points changes nothing
+      r.warnings.push_back(std::to_string(covered.size()) +
+                           " points lie on the given mesh and were not meshed again");
     }
   } else if (!parts.triangles.empty()) {
     // Only where two blocks' triangles may meet are they tested; those that do are taken out
@@ -229,6 +241,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   for (std::size_t t = 0; t < mesh.triangles().size(); ++t)
     if (mesh.alive(static_cast<int>(t))) r.triangles.push_back(mesh.triangles()[t]);
   fillStates(cloud, mesh, r.cancelled, r);
+  for (const int v : covered) r.states[v] = PointState::Free;
   labelComponents(r.triangles, r);
   r.boundary_loops = detail::frontLoops(mesh);
   r.times.output = since(t0);

@@ -55,5 +55,28 @@ assert r["components"] >= 1 and not r["cancelled"], r
 print("ok: json report", r["triangles"], "triangles")'; then
   fail=1
 fi
+# Sequences: a scan added with its pose, and a cloud meshed slice by slice; each step keeps the
+# mesh so far, and the report lists every step.
+printf '1 0 0 0.001\n0 1 0 0\n0 0 1 0\n0 0 0 1\n' > "$tmp/pose.txt"
+printf '1 0 0 0\n0 1 0 0\n' > "$tmp/short.txt"
+expect 0 "Step" -- "$prog" "$data/bunny.pcd" "$tmp/seq.ply" -add "$data/milk.pcd,$tmp/pose.txt" -q
+expect 1 "fields differ" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -add "$data/milk.pcd" -q
+expect 1 "16 numbers" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -add "$data/bun0.pcd,$tmp/short.txt" -q
+expect 1 "not a number" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -add "$data/bun0.pcd,$data/bun0.pcd" -q
+expect 1 "cannot read" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -add "$tmp/missing.pcd" -q
+expect 2 "do not mix" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -add "$data/bun0.pcd" -slices 2
+expect 2 "-slices" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -slices 1
+expect 2 "sequence" -- "$prog" "$data/bun0.pcd" "$tmp/seq.ply" -compare
+if ! "$prog" "$data/bunny.pcd" "$tmp/slices.ply" -slices 3 -compare -q -json | python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+steps = r["sequence"]
+assert len(steps) == 3, steps
+assert sum(s["added"] for s in steps) == steps[-1]["points"] == r["points_total"], steps
+assert all(a["triangles"] < b["triangles"] for a, b in zip(steps, steps[1:])), steps
+assert steps[-1]["triangles"] == r["triangles"] and all("one_run" in s for s in steps), steps
+print("ok: sequence report", [s["triangles"] for s in steps])'; then
+  fail=1
+fi
 [ "$fail" -eq 0 ] && echo "cli: all checks passed"
 exit "$fail"

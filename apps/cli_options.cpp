@@ -138,8 +138,9 @@ std::string reconstructionOptionsHelp() {
       "  -up x,y,z             axis the seed triangles face (default: %g,%g,%g)\n"
       "  -no_normals           ignore input normals when orienting seed triangles"
       " (default: use them)\n"
-      "  -block <points>       grow clouds of at least twice this many points in blocks of this\n"
-      "                        many, in parallel (OMP_NUM_THREADS), 0: one block, else >= %d\n"
+      "  -block <points>       grow clouds of at least 1.5 times this many points in blocks of\n"
+      "                        about this many, in parallel (OMP_NUM_THREADS), 0: one block,\n"
+      "                        else >= %d\n"
       "                        (default: %d; the mesh is the same on any number of threads)\n",
       pcl_ipd::kMaxKNearest, d.k_nearest, d.theta / kDegree,
       d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half", d.min_triangle_angle / kDegree,

@@ -478,7 +478,7 @@ void printText(const Report& r, const Outcome& o) {
               o.usable ? 100.0 * o.used / o.usable : 0.0);
   std::printf("Components:      %d\n", o.components);
   if (o.summary.blocks > 1)
-    std::printf("Blocks:          %d, grown in parallel and joined\n", o.summary.blocks);
+    std::printf("Blocks:          %d, grown on their own and joined\n", o.summary.blocks);
   std::printf("Boundary loops:  %zu\n", o.loops);
   std::printf("Duplicates:      %zu dropped\n", o.summary.duplicates);
   std::printf("Holes filled:    %zu\n", o.summary.holes_filled);

@@ -4,12 +4,15 @@
 #include "run_ipd.h"
 
 #include <pcl_ipd/engine/reconstruct.h>
+
+#include "engine/blocks.h"
 #include <support/mesh_checker.h>
 #include <support/shapes.h>
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <ostream>
 #include <set>
@@ -69,9 +72,10 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
   ASSERT_FALSE(s.points.empty());
   const pcl_ipd::Result one = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(0));
   const pcl_ipd::Result eight = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(5000));
+  ASSERT_TRUE(one.ok) << one.message;
   ASSERT_TRUE(eight.ok) << eight.message;
   EXPECT_EQ(one.blocks, 1);
-  EXPECT_GE(eight.blocks, 7); // blue noise keeps a few points fewer than asked
+  EXPECT_EQ(eight.blocks, 8);
   const MeshReport a = checkMesh(s.points, one.triangles, false);
   const MeshReport b = checkMesh(s.points, eight.triangles);
   EXPECT_TRUE(b.isCleanManifold()) << b.summary();
@@ -84,6 +88,12 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
   EXPECT_TRUE(within(static_cast<std::size_t>(genus(b)), static_cast<std::size_t>(genus(a))))
       << b.summary() << "\none block: " << a.summary();
   EXPECT_GE(b.vertices_used + b.vertices_used / 1000 + 2, a.vertices_used);
+  // Blocks facing the wrong way would still be a clean manifold: they must face out as one
+  // block does (where a piece of the shape has no outside, as on a plane, both sides count).
+  if (s.closed) {
+    EXPECT_GE(outwardFraction(s.points, eight.triangles, s.outward),
+              outwardFraction(s.points, one.triangles, s.outward) - 0.01);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, Blocks, ::testing::ValuesIn(cases()), caseName);
@@ -149,6 +159,42 @@ TEST(Blocks, ObserverEventsReplayTheMesh) {
   EXPECT_EQ(replay.mesh, final_mesh);
   // And the mesh is the one grown without an observer.
   EXPECT_EQ(pcl_ipd::reconstructPoints(s.points, {}, blocksOf(4000)).triangles, r.triangles);
+}
+
+// Far outliers (whose triangles span many cells of the seam test, or none) and blocks left
+// with few core points change nothing of the guarantees.
+TEST(Blocks, OutliersAndSmallBlocksKeepTheGuarantees) {
+  Sample s = sphere(30000, 7, 1.0, Eigen::Vector3d::Zero(), Sampling::Random);
+  addOutliers(s, 0.01, 8);
+  Points far = s.points;
+  for (int i = 0; i < 40; ++i) far.push_back(Eigen::Vector3d(1e6 + i, -1e6, 1e5 * i));
+  for (const Points* pts : {&s.points, &far}) {
+    const pcl_ipd::Result r = pcl_ipd::reconstructPoints(*pts, {}, blocksOf(1000));
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_GT(r.blocks, 20);
+    const MeshReport m = checkMesh(*pts, r.triangles);
+    EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  }
+}
+
+// Dropping triangles leaves every vertex on one fan: a drop that would leave a bowtie takes
+// the smaller side too.
+TEST(Blocks, DroppingTrianglesKeepsVerticesOnOneFan) {
+  // A fan of six triangles round vertex 0; dropping triangles 1 and 4 leaves two fans at 0.
+  pcl_ipd::detail::BlockMeshes mesh;
+  for (int t = 0; t < 6; ++t) mesh.triangles.push_back({0, 1 + t, 1 + (t + 1) % 6});
+  // Beyond edge 2-3: once the side with 3 goes, this meets the rest at vertex 2 alone.
+  mesh.triangles.push_back({2, 8, 3});
+  mesh.contested.assign(mesh.triangles.size(), 0);
+  pcl_ipd::detail::dropTriangles(mesh, {1, 4}, 9, nullptr);
+  Points pts(9, Eigen::Vector3d::Zero());
+  for (int v = 1; v <= 6; ++v)
+    pts[v] = Eigen::Vector3d(std::cos(v * M_PI / 3), std::sin(v * M_PI / 3), 0);
+  pts[8] = Eigen::Vector3d(0.9, 1.6, 0);
+  const MeshReport m = checkMesh(pts, mesh.triangles, false);
+  EXPECT_EQ(m.non_manifold_vertices, 0u) << m.summary();
+  EXPECT_EQ(mesh.triangles.size(), 2u); // the two triangles of one side are all that is left
+  EXPECT_EQ(mesh.contested.size(), mesh.triangles.size());
 }
 
 TEST(Blocks, BlockSizeIsValidated) {

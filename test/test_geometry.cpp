@@ -94,7 +94,7 @@ TEST(Energy, SeedEnergyIsPositiveWhenPQIsTheNearestPair) {
 }
 
 TEST(Energy, LiteralEnergyOnThe120DegreeArc) {
-  // algorithm.md §7.3: E' = -3.85 at the arc midpoint, and the literal form prefers the
+  // Paper eq. (8) on the arc: E' = -3.85 at its midpoint, and the literal form prefers the
   // skinnier triangle nearer an endpoint, while the half-angle form keeps "minimum length".
   const Vec pi(0, 0, 0), pj(1, 0, 0);
   const double radius = 1.0 / (2 * std::sin(2 * M_PI / 3));

@@ -237,6 +237,8 @@ TEST(Resume, BrokenMeshesAreRefusedWithAReason) {
   Triangles repeated = good;
   repeated.push_back(t0);
   refused(repeated, "not an oriented manifold", s.points);
+  Triangles reversed = {t0, {t0[0], t0[2], t0[1]}};
+  refused(reversed, "the other way round", s.points);
   // A third triangle on an inner edge (one that two triangles share), to a far point.
   int far = 0;
   for (int v = 0; v < static_cast<int>(s.points.size()); ++v)
@@ -267,7 +269,7 @@ TEST(Resume, BrokenMeshesAreRefusedWithAReason) {
   std::size_t other = 1;
   while (other < fan.size() && shareEdge(fan[0], fan[other])) ++other;
   ASSERT_LT(other, fan.size());
-  refused({fan[0], fan[other]}, "vertex", s.points);
+  refused({fan[0], fan[other]}, "two boundary arcs", s.points);
   // A triangle through the middle of the others.
   Triangles crossing = {good.begin(), good.begin() + 50};
   Eigen::Vector3d mid = Eigen::Vector3d::Zero();
@@ -283,6 +285,24 @@ TEST(Resume, BrokenMeshesAreRefusedWithAReason) {
   Points copy = s.points;
   copy.push_back(copy[t0[1]]);
   refused({{t0[0], static_cast<int>(copy.size()) - 1, t0[2]}, {t0[0], t0[1], t0[2]}}, "copy", copy);
+}
+
+// The mesh's vertices win over copies of them: an exact copy at a lower index, and a near one,
+// are dropped rather than the vertex.
+TEST(Resume, MeshVerticesWinOverTheirCopies) {
+  const Sample s = sphere(4000, 12);
+  const pcl_ipd::Result one = pcl_ipd::reconstructPoints(s.points, {}, {});
+  const int v = one.triangles[0][0];
+  Points pts = {s.points[v], s.points[v] + Eigen::Vector3d::Constant(1e-9)};
+  pts.insert(pts.end(), s.points.begin(), s.points.end());
+  Triangles shifted = one.triangles;
+  for (auto& t : shifted)
+    for (int& x : t) x += 2;
+  const pcl_ipd::Result r = pcl_ipd::resumeFromMesh(pts, {}, {shifted, false}, {});
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.triangles, shifted);
+  EXPECT_EQ(r.states[0], pcl_ipd::PointState::None); // the exact copy
+  EXPECT_EQ(r.states[1], pcl_ipd::PointState::None); // the near one
 }
 
 // Through pcl::ImprovedIPD: polygons index the input cloud, also with setIndices().
@@ -317,13 +337,24 @@ TEST(Resume, ImprovedIPDTakesInitialPolygonsInCloudIndices) {
   EXPECT_TRUE(rep.isCleanManifold()) << rep.summary();
   EXPECT_EQ(rep.boundary_loops, 0u) << rep.summary();
 
-  // A polygon on a point outside the indices, or not a triangle, is an error.
+  // A polygon on a point with no coordinates, or outside the indices, or that is not a
+  // triangle, is an error.
   std::vector<pcl::Vertices> bad = initial;
   bad[3].vertices[0] = 0;
   ipd.setInitialPolygons(bad);
   ipd.reconstruct(out);
   EXPECT_TRUE(out.polygons.empty());
   EXPECT_NE(ipd.getRunSummary().message.find("initial polygon 3"), std::string::npos)
+      << ipd.getRunSummary().message;
+  shifted->push_back(pcl::PointXYZ(5.f, 5.f, 5.f)); // finite, but not among the indices
+  bad = initial;
+  bad[4].vertices[1] = static_cast<pcl::index_t>(shifted->size() - 1);
+  ipd.setInputCloud(shifted);
+  ipd.setIndices(indices);
+  ipd.setInitialPolygons(bad);
+  ipd.reconstruct(out);
+  EXPECT_TRUE(out.polygons.empty());
+  EXPECT_NE(ipd.getRunSummary().message.find("initial polygon 4"), std::string::npos)
       << ipd.getRunSummary().message;
   bad = initial;
   bad[5].vertices.push_back(7);

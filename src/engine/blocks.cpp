@@ -9,10 +9,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <numeric>
+#include <thread>
 #include <tuple>
 
 #ifdef _OPENMP
@@ -126,25 +130,23 @@ private:
   std::vector<int> rank_;
 };
 
-int findRoot(std::vector<int>& parent, int v) {
-  while (parent[v] != v) v = parent[v] = parent[parent[v]];
-  return v;
-}
-
 // orientAlike(): two patch vertices vote only if the step between them lies within 30 degrees
 // of both their tangent planes; two patches are joined only on votes summing to at least
 // kMinVote (a few pairs of points that agree), not on a stray pair across a gap.
 constexpr float kSideBySide = 0.5f;
 constexpr double kMinVote = 2.0;
+// ... and on votes at least this share of the strongest either piece has.
+constexpr double kWeakVote = 0.1;
 
 // Each block orients its seeds on its own, so a patch may face inwards where its neighbour
 // across the seam faces out, and growth could never join them. The points between blocks see
-// the patches on either side in their lists: each such pair votes with the agreement of their
-// vertex normals, the strongest votes decide (a maximum spanning forest, with parity), and in
-// every set of patches so joined the one holding the highest point keeps its way, as a single
-// run's first seed does (paper §III.A).
+// the patches on either side within two steps of their lists: each such pair votes with the
+// agreement of their vertex normals, the strongest votes decide (a maximum spanning forest, with
+// parity), and in every set of patches so joined the one holding the highest point keeps its way,
+// as a single run's first seed does (paper §III.A).
 void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>& tris,
-                 const Eigen::Vector3d& up, GrowthObserver* observer) {
+                 const Parameters& params, GrowthObserver* observer) {
+  const Eigen::Vector3d& up = params.up;
   const int n = static_cast<int>(c.pos.size());
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -169,15 +171,23 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
   std::vector<std::tuple<int, int, double>> votes;
   std::vector<std::pair<int, int>> seen; // (patch, vertex), first of each patch in a list
   for (int x = 0; x < n; ++x) {
-    if (!c.usable[x] || plan.core[x]) continue;
+    if (!c.usable[x] || plan.core[x] || c.sheet_gap[x] > 0) continue;
+    // The band is a list wide on either side of a border, so the pieces on both sides are in
+    // reach of its points' lists only two steps out: x's list, and theirs.
     seen.clear();
-    const int* nb = c.neighbours(x);
-    for (int e = 0; e < c.neighbourCount(x); ++e) {
-      const int v = nb[e];
-      if (patch[v] < 0 || normal[v].squaredNorm() == 0) continue;
+    // Not near a second sheet (§1): across the gap the pieces face apart by right.
+    const auto look = [&](int v) {
+      if (patch[v] < 0 || normal[v].squaredNorm() == 0 || c.sheet_gap[v] > 0) return;
       bool known = false;
       for (const auto& [p, w] : seen) known = known || p == patch[v];
       if (!known) seen.emplace_back(patch[v], v);
+    };
+    const int* nb = c.neighbours(x);
+    for (int e = 0; e < c.neighbourCount(x); ++e) look(nb[e]);
+    for (int e = 0; e < c.neighbourCount(x); ++e) {
+      if (c.sheet_gap[nb[e]] > 0) continue;
+      const int* second = c.neighbours(nb[e]);
+      for (int f = 0; f < c.neighbourCount(nb[e]); ++f) look(second[f]);
     }
     for (std::size_t i = 0; i < seen.size(); ++i)
       for (std::size_t j = i + 1; j < seen.size(); ++j) {
@@ -210,8 +220,16 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     i = j;
   }
   std::sort(ranked.begin(), ranked.end());
+  // A pair far weaker than what either piece shares with its other neighbours is a stray one
+  // (pieces on two surfaces close by, whose lists reach across): it joins nothing.
+  std::vector<double> strongest(patches, 0.0);
+  for (const auto& [weight, a, b, flip] : ranked) {
+    strongest[a] = std::max(strongest[a], -weight);
+    strongest[b] = std::max(strongest[b], -weight);
+  }
   ParityForest forest(patches);
-  for (const auto& [weight, a, b, flip] : ranked) forest.join(a, b, flip);
+  for (const auto& [weight, a, b, flip] : ranked)
+    if (-weight >= kWeakVote * std::min(strongest[a], strongest[b])) forest.join(a, b, flip);
   // The highest point of each set of patches, by its height along `up`, then its index.
   std::vector<int> top(patches, -1);
   for (int v = 0; v < n; ++v) {
@@ -228,6 +246,15 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     forest.find(patch[top[root]], ref_parity);
     flip[p] = static_cast<char>(parity != ref_parity);
   }
+  // Input normals, where a patch's vertices have them, outrank the votes, as they outrank
+  // everything else a seed is oriented by (§2).
+  if (params.use_input_normals && !c.normals.empty()) {
+    std::vector<double> along(patches, 0.0);
+    for (int v = 0; v < n; ++v)
+      if (patch[v] >= 0) along[patch[v]] += c.normals[v].dot(normal[v].cast<double>());
+    for (int p = 0; p < patches; ++p)
+      if (along[p] != 0) flip[p] = static_cast<char>(along[p] < 0);
+  }
   for (Triangle& t : tris)
     if (flip[patch[t[0]]]) {
       if (observer) observer->removed(t);
@@ -236,19 +263,24 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     }
 }
 
-// Cells of about a triangle's size, in which triangles of two blocks may meet.
+// While the other threads grow their last blocks, the calling thread reports this often (ms).
+constexpr int kWaitReport = 50;
+
+// Cells of two neighbourhood radii, in which triangles of two blocks may meet.
 constexpr double kContestCell = 2.0;
 // Triangles whose box spans more cells than this (outliers' long edges) are tested outright.
-constexpr std::int64_t kMaxContestCells = 64;
+constexpr double kMaxContestCells = 64;
+// Cell indices kept, each way: 21 bits an axis in the key.
+constexpr double kCellRange = (1 << 20) - 1;
+// The relative margin of IntegrityChecker::fits (integrity.cpp: 10 kTol).
+constexpr double kContestPad = 1e-8;
 
 std::vector<char> contested(const PreparedCloud& c, const std::vector<Triangle>& tris,
                             const std::vector<int>& block_of_triangle) {
   const double cell = kContestCell * std::max(1.0, c.median_reach);
   // 21 bits an axis; cells beyond that (far outliers) share keys, which only tests more.
   const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-    const auto bits = [](std::int64_t v) {
-      return static_cast<std::uint64_t>(std::clamp<std::int64_t>(v + (1 << 20), 0, (1 << 21) - 1));
-    };
+    const auto bits = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1 << 20)); };
     return bits(x) << 42 | bits(y) << 21 | bits(z);
   };
   std::vector<char> out(tris.size(), 0);
@@ -256,12 +288,21 @@ std::vector<char> contested(const PreparedCloud& c, const std::vector<Triangle>&
   const auto cells = [&](const Triangle& t, auto&& f) {
     Eigen::Vector3d lo = c.pos[t[0]].cwiseMin(c.pos[t[1]]).cwiseMin(c.pos[t[2]]);
     Eigen::Vector3d hi = c.pos[t[0]].cwiseMax(c.pos[t[1]]).cwiseMax(c.pos[t[2]]);
+    // Padded as IntegrityChecker::fits pads its queries: triangles that nearly touch conflict.
+    const Eigen::Vector3d pad =
+        Eigen::Vector3d::Constant(kContestPad * ((hi - lo).norm() + 1e-300));
+    lo -= pad;
+    hi += pad;
+    // In doubles, and clamped before any cast: a far outlier's cells would overflow.
+    double span = 1;
     std::int64_t a[3], b[3];
     for (int d = 0; d < 3; ++d) {
-      a[d] = static_cast<std::int64_t>(std::floor(lo[d] / cell));
-      b[d] = static_cast<std::int64_t>(std::floor(hi[d] / cell));
+      const double fa = std::floor(lo[d] / cell), fb = std::floor(hi[d] / cell);
+      span *= fb - fa + 1;
+      a[d] = static_cast<std::int64_t>(std::clamp(fa, -kCellRange, kCellRange));
+      b[d] = static_cast<std::int64_t>(std::clamp(fb, -kCellRange, kCellRange));
     }
-    if ((b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1) > kMaxContestCells) return false;
+    if (!(span <= kMaxContestCells)) return false;
     for (std::int64_t x = a[0]; x <= b[0]; ++x)
       for (std::int64_t y = a[1]; y <= b[1]; ++y)
         for (std::int64_t z = a[2]; z <= b[2]; ++z) f(key(x, y, z));
@@ -291,9 +332,9 @@ std::vector<char> contested(const PreparedCloud& c, const std::vector<Triangle>&
 std::vector<int> planBlocks(const PreparedCloud& cloud, int block_points) {
   const int n = static_cast<int>(cloud.pos.size());
   const std::size_t usable = cloud.usable_count;
+  const std::size_t size = static_cast<std::size_t>(std::max(block_points, 1));
   const std::size_t blocks =
-      block_points > 0 ? std::max<std::size_t>(1, usable / static_cast<std::size_t>(block_points))
-                       : 1;
+      block_points > 0 ? std::max<std::size_t>(1, (usable + size / 2) / size) : 1;
   std::vector<int> starts{0};
   std::size_t seen = 0, next = 1;
   for (int v = 0; v < n && next < blocks; ++v) {
@@ -315,8 +356,20 @@ BlockMeshes growBlocks(const PreparedCloud& cloud, const std::vector<int>& start
   std::atomic<bool> cancel{false};
   std::vector<std::atomic<std::size_t>> used(blocks), made(blocks);
   for (int b = 0; b < blocks; ++b) used[b] = made[b] = 0;
-
-  const auto grow = [&](int b) {
+  // Only the calling thread may call the user's callback (types.h): the others publish their
+  // counts, and it passes the sums on, between its own blocks and while it waits for theirs.
+  const auto report = [&](const char* stage) {
+    if (!callbacks.progress || cancel) return;
+    Progress all;
+    all.stage = stage;
+    for (int a = 0; a < blocks; ++a) {
+      all.done += used[a];
+      all.triangles += made[a];
+    }
+    all.total = cloud.usable_count;
+    if (!callbacks.progress(all)) cancel = true;
+  };
+  const auto grow = [&](int b, bool caller) {
     if (cancel) return;
     const PreparedCloud slice = sliceOf(cloud, plan, b);
     EngineCallbacks local;
@@ -326,24 +379,10 @@ BlockMeshes growBlocks(const PreparedCloud& cloud, const std::vector<int>& start
                                                                         plan.members[b]);
       local.observer = mapped.get();
     }
-    // Every block tells its progress; the calling thread (OpenMP's thread 0) passes the sum on.
-    local.progress = [&, b](const Progress& p) {
+    local.progress = [&, b, caller](const Progress& p) {
       used[b] = p.done;
       made[b] = p.triangles;
-      bool caller = true;
-#ifdef _OPENMP
-      caller = omp_get_thread_num() == 0;
-#endif
-      if (caller && callbacks.progress && !cancel) {
-        Progress all = p;
-        all.done = all.triangles = 0;
-        for (int a = 0; a < blocks; ++a) {
-          all.done += used[a];
-          all.triangles += made[a];
-        }
-        all.total = cloud.usable_count;
-        if (!callbacks.progress(all)) cancel = true;
-      }
+      if (caller) report(p.stage);
       return !cancel;
     };
     Grower g(slice, params, local);
@@ -355,14 +394,50 @@ BlockMeshes growBlocks(const PreparedCloud& cloud, const std::vector<int>& start
         out.push_back({plan.members[b][tris[t][0]], plan.members[b][tris[t][1]],
                        plan.members[b][tris[t][2]]});
   };
+  // Blocks are taken in turn from a shared counter; an exception (out of memory, a throwing
+  // callback) may not leave the parallel region, so the first is kept, stops every block, and
+  // is thrown again afterwards.
+  std::atomic<int> next{0}, finished{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const auto work = [&](bool caller) {
+    for (int b; (b = next++) < blocks;) {
+      try {
+        grow(b, caller);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        cancel = true;
+      }
+      ++finished;
+    }
+  };
   if (callbacks.observer) {
-    for (int b = 0; b < blocks; ++b) grow(b);
+    work(true); // the observer sees the blocks in turn, on this thread
   } else {
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel
 #endif
-    for (int b = 0; b < blocks; ++b) grow(b);
+    {
+      bool caller = true;
+#ifdef _OPENMP
+      caller = omp_get_thread_num() == 0;
+#endif
+      work(caller);
+      // The calling thread keeps reporting (and listening for a cancel) until all are done.
+      while (caller && finished < blocks) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(kWaitReport));
+        try {
+          report("growth");
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(failure_mutex);
+          if (!failure) failure = std::current_exception();
+          cancel = true;
+        }
+      }
+    }
   }
+  if (failure) std::rethrow_exception(failure);
 
   BlockMeshes out;
   out.cancelled = cancel;
@@ -376,7 +451,7 @@ BlockMeshes growBlocks(const PreparedCloud& cloud, const std::vector<int>& start
     block_of_triangle.insert(block_of_triangle.end(), meshes[b].size(), b);
     meshes[b] = std::vector<Triangle>();
   }
-  orientAlike(cloud, plan, out.triangles, params.up, callbacks.observer);
+  orientAlike(cloud, plan, out.triangles, params, callbacks.observer);
   out.contested = contested(cloud, out.triangles, block_of_triangle);
   return out;
 }

@@ -25,9 +25,10 @@ struct BlockMeshes {
   bool cancelled = false;
 };
 
-/// Where each block starts in the working order, and the end: blocks of about `block_points`
-/// usable points each. A single block for clouds of fewer than twice that, or when
-/// block_points is 0. Depends on the data alone, never on the thread count.
+/// Where each block starts in the working order, and the end: as many blocks as `block_points`
+/// goes into the usable points, rounded, of equal counts. A single block for clouds of fewer
+/// than 1.5 times that, or when block_points is 0. Depends on the data alone, never on the
+/// thread count.
 std::vector<int> planBlocks(const PreparedCloud& cloud, int block_points);
 
 /// Grows the core points of every block (those whose whole list lies in the block) on its own:
@@ -37,8 +38,9 @@ std::vector<int> planBlocks(const PreparedCloud& cloud, int block_points);
 BlockMeshes growBlocks(const PreparedCloud& cloud, const std::vector<int>& starts,
                        const Parameters& params, const EngineCallbacks& callbacks);
 
-/// Takes the triangles with ids in `drop` out of `mesh`, and then the fewest more that leave
-/// every vertex on a single fan (so that the rest is vertex-manifold again).
+/// Takes the triangles with ids in `drop` out of `mesh`, and then, at every vertex left with
+/// more than one fan, the triangles of all but its largest fan, until every vertex has one (so
+/// that the rest is vertex-manifold again).
 void dropTriangles(BlockMeshes& mesh, const std::vector<int>& drop, int vertex_count,
                    GrowthObserver* observer);
 

@@ -127,7 +127,7 @@ bool Grower::joinsTwoLoops(int i, int g) const {
 // tunnel leaves then face each other across it, and both run round its cross-section, while
 // what a sphere leaves are short holes.
 // The rims of a strip that growth could not cross from either side (where a scan meets the
-// mesh it was added to, or where blocks meet: docs/algorithm.md §7) join as well, whatever
+// mesh it was added to: docs/algorithm.md §7) join as well, whatever
 // their shape: the strip is the handle the surface has.
 bool Grower::tunnelAllowed(int i, int g) const {
   return tunnel_pass_ && !loopShorterThan(i, params_.min_tunnel_edges) &&
@@ -158,11 +158,15 @@ bool Grower::stripBetween(int a, int b) const {
   const double reach = kStripReach * length / static_cast<double>(la.size() + lb.size());
   if (!(reach > 0)) return false;
   // The longer loop's vertices hashed in cells of the reach: each query looks at 27 cells.
+  // Clamped before the cast (a far outlier's cell would overflow), hashed unsigned: equal keys
+  // of distinct cells only cost a distance test.
   const auto cell = [&](const Eigen::Vector3d& p, int axis) {
-    return static_cast<std::int64_t>(std::floor(p[axis] / reach));
+    return static_cast<std::int64_t>(std::clamp(std::floor(p[axis] / reach), -1e15, 1e15));
   };
   const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+    return static_cast<std::int64_t>((static_cast<std::uint64_t>(x) * 73856093u) ^
+                                     (static_cast<std::uint64_t>(y) * 19349663u) ^
+                                     (static_cast<std::uint64_t>(z) * 83492791u));
   };
   std::vector<std::pair<std::int64_t, int>> cells;
   cells.reserve(lb.size());

@@ -147,7 +147,8 @@ bool MeshState::oneFan(int v) const {
 bool MeshState::adopt(const std::vector<Triangle>& tris,
                       const std::vector<Eigen::Vector3d>& normals, bool fixed, std::string& why) {
   assert(triangles_.empty());
-  const auto name = [](int a, int b) { return std::to_string(a) + "-" + std::to_string(b); };
+  // Named by triangle, the one index every caller knows (vertices are renumbered on the way).
+  const auto at = [](int t) { return "at triangle " + std::to_string(t) + " of the given mesh"; };
   triangles_ = tris;
   normals_ = normals;
   const int count = static_cast<int>(tris.size());
@@ -162,12 +163,16 @@ bool MeshState::adopt(const std::vector<Triangle>& tris,
       }
       Edge& ed = edges_[e];
       if (ed.tri[1] >= 0) {
-        why = "edge " + name(x, y) + " has more than two triangles";
+        why = "an edge has more than two triangles, " + at(t);
         return false;
       }
       if (traverses(ed.tri[0], x, y)) {
-        why = "the triangles at edge " + name(x, y) +
-              " are oriented inconsistently (or one is repeated)";
+        why = "two triangles are oriented inconsistently (or repeated), " + at(t);
+        return false;
+      }
+      // A triangle and its reversed copy pass the test above on every edge.
+      if (thirdVertex(ed.tri[0], x, y) == tris[t][(s + 2) % 3]) {
+        why = "a triangle is repeated the other way round, " + at(t);
         return false;
       }
       ed.tri[1] = t;
@@ -179,8 +184,7 @@ bool MeshState::adopt(const std::vector<Triangle>& tris,
     const bool forward = traverses(ed.tri[0], ed.v[0], ed.v[1]);
     const int a = forward ? ed.v[0] : ed.v[1], b = forward ? ed.v[1] : ed.v[0];
     if (out_[2 * b] != -1 || in_[2 * a] != -1) {
-      why = "vertex " + std::to_string(out_[2 * b] != -1 ? b : a) +
-            " lies on two boundary arcs (not vertex-manifold)";
+      why = "a vertex lies on two boundary arcs (not vertex-manifold), " + at(ed.tri[0]);
       return false;
     }
     out_[2 * b] = a;
@@ -188,7 +192,8 @@ bool MeshState::adopt(const std::vector<Triangle>& tris,
   }
   for (int v = 0; v < vertexCount(); ++v)
     if (first_edge_[v] != -1 && !oneFan(v)) {
-      why = "the triangles at vertex " + std::to_string(v) + " form more than one fan";
+      why =
+          "the triangles at a vertex form more than one fan, " + at(edges_[first_edge_[v]].tri[0]);
       return false;
     }
   return true;

@@ -23,6 +23,12 @@ enum class VertexKind : std::uint8_t { Free, Front, Fixed };
 
 using Triangle = std::array<int, 3>;
 
+/// The root of v in a union-find forest over vertices (path halving).
+inline int findRoot(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
 class MeshState {
 public:
   explicit MeshState(int vertex_count);

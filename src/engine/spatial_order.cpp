@@ -76,7 +76,7 @@ EngineInput toWorkingOrder(EngineInput in, const SpatialOrder& o) {
     for (std::size_t e = 0; e < stride; ++e)
       dst[e] = src[e] >= 0 && src[e] < n ? o.rank[src[e]] : -1;
   }
-  // Out-of-range indices stay out of range, for the engine to report.
+  // Out-of-range indices become -1, for the engine to report.
   w.mesh = std::move(in.mesh);
   w.mesh_trusted = in.mesh_trusted;
   for (auto& t : w.mesh)

@@ -29,19 +29,14 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-int findRoot(std::vector<int>& parent, int v) {
-  while (parent[v] != v) v = parent[v] = parent[parent[v]];
-  return v;
-}
-
 // Component labels in order of each component's first triangle, so they are deterministic.
 void labelComponents(const std::vector<detail::Triangle>& tris, Result& r) {
   std::vector<int> parent(r.states.size());
   std::iota(parent.begin(), parent.end(), 0);
   for (const auto& t : tris) {
-    const int a = findRoot(parent, t[0]);
+    const int a = detail::findRoot(parent, t[0]);
     for (int s = 1; s < 3; ++s) {
-      const int b = findRoot(parent, t[s]);
+      const int b = detail::findRoot(parent, t[s]);
       if (a != b) parent[b] = a;
     }
   }
@@ -49,7 +44,7 @@ void labelComponents(const std::vector<detail::Triangle>& tris, Result& r) {
   r.part_ids.assign(r.states.size(), -1);
   r.components = 0;
   for (const auto& t : tris) {
-    const int root = findRoot(parent, t[0]);
+    const int root = detail::findRoot(parent, t[0]);
     if (label[root] == -1) label[root] = r.components++;
     for (int v : t) r.part_ids[v] = label[root];
   }
@@ -157,6 +152,8 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   if (blocks.size() > 2) {
     parts = detail::growBlocks(cloud, blocks, p, callbacks);
 #ifdef __GLIBC__
+    // The blocks grew in the worker threads' heaps; what they freed would otherwise stay with
+    // the process while the join allocates the whole mesh again (100+ MB at 1M points).
     malloc_trim(0);
 #endif
     r.blocks = static_cast<int>(blocks.size()) - 1;
@@ -195,13 +192,19 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
       how.fixed = false;
       how.conflicts = &conflicts;
       if (owner->adopt(parts.triangles, how, bad_mesh)) break;
-      if (conflicts.empty() || attempt == 2) { // cannot happen: the blocks made a manifold
-        r.message = "internal error joining the blocks: " + bad_mesh;
-        return r;
+      owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
+      if (conflicts.empty() || attempt == 2) {
+        // Not expected (each block made a manifold, on points of its own); the guarantees come
+        // first, so the cloud is grown as one block instead.
+        r.warnings.push_back("the blocks could not be joined (" + bad_mesh +
+                             "); grown as one block instead");
+        if (callbacks.observer)
+          for (const auto& t : parts.triangles) callbacks.observer->removed(t);
+        r.blocks = 1;
+        break;
       }
       detail::dropTriangles(parts, conflicts, static_cast<int>(cloud.pos.size()),
                             callbacks.observer);
-      owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
     }
     parts = detail::BlockMeshes{{}, {}, parts.cancelled};
   }

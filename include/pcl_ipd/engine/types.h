@@ -93,12 +93,12 @@ struct Parameters {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   /// When normals are supplied, use them to orient seed triangles.
   bool use_input_normals = true;
-  /// Clouds of at least twice this many usable points are cut into blocks of about this many
+  /// Clouds of at least 1.5 times this many usable points are cut into blocks of about this many
   /// (along the points' Morton order), grown on their own in parallel (OpenMP threads) and
   /// joined by growth resumed from their meshes (docs/algorithm.md §8). The blocks depend on
   /// the points and this number alone, so the mesh is the same whatever the thread count. 0
   /// grows the whole cloud as one block; else at least kMinBlockPoints.
-  int block_points = 250000;
+  int block_points = 50000;
 };
 
 /// \brief What a progress callback is told.
@@ -153,7 +153,7 @@ struct Result {
   std::vector<int> part_ids;                    ///< component per input point, -1 when unused
   std::vector<std::vector<int>> boundary_loops; ///< each loop ordered along the front direction
   int components = 0;
-  int blocks = 1;               ///< blocks grown on their own (Parameters::block_points)
+  int blocks = 1; ///< blocks the cloud was cut into and grown on their own (block_points)
   std::size_t duplicates = 0;   ///< points dropped as exact or near duplicates
   std::size_t holes_filled = 0; ///< loops closed by ear clipping
   double mean_spacing = 0;      ///< median nearest-neighbour distance, input units

@@ -163,9 +163,9 @@ std::string methodDescription(Method m) {
     std::snprintf(
         text, sizeof(text),
         "`pcl::ImprovedIPD<pcl::PointXYZ>` with default parameters (k = %d, theta = "
-        "%g°, holes of up to %d edges closed, clouds of %d points or more grown in "
-        "blocks of %d in parallel), no normals, %s",
-        d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges, 2 * d.block_points, d.block_points,
+        "%g°, holes of up to %d edges closed, clouds of 1.5 x %d points or more grown in "
+        "blocks of about %d in parallel), no normals, %s",
+        d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges, d.block_points, d.block_points,
         m == Method::IpdKdTree     ? "kNN from a `pcl::search::KdTree` given to setSearchMethod"
         : m == Method::IpdOneBlock ? "the engine's own kNN, and every cloud grown as one block "
                                      "(`block_points = 0`)"

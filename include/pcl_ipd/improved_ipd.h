@@ -95,7 +95,7 @@ public:
   bool getUseInputNormals() const { return params_.use_input_normals; }
 
   /** \brief Clouds of at least 1.5 times this many points are grown in blocks of about this many,
-   * in parallel on OpenMP's threads, and joined (default 50000; 0: one block; else at least
+   * in parallel on OpenMP's threads, and joined (default 250000; 0: one block; else at least
    * pcl_ipd::kMinBlockPoints). The mesh does not depend on the thread count. */
   void setBlockPoints(int points) { params_.block_points = points; }
   int getBlockPoints() const { return params_.block_points; }

@@ -16,7 +16,8 @@ bool Grower::findSeed(Triangle& seed) {
   for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
     if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
     const int p = seed_order_[seed_cursor_];
-    if (seed_rejected_[p] || mesh_.kind(p) != VertexKind::Free) continue;
+    // Unusable: points dropped after the order was made (on a given mesh, §7).
+    if (seed_rejected_[p] || !cloud_.usable[p] || mesh_.kind(p) != VertexKind::Free) continue;
     if (seedTriangleFor(p, seed)) return true;
     seed_rejected_[p] = 1;
   }

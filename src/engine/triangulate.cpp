@@ -170,14 +170,12 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
         r.states[v] = cloud.usable[v] ? PointState::Free : PointState::None;
       return r;
     }
-    // Points on surface the given mesh already holds are left out, and the mesh adopted anew
-    // on what remains (docs/algorithm.md §7).
+    // Points on surface the given mesh already holds are left out (docs/algorithm.md §7). They
+    // are free, so the adopted mesh does not change; the grower reads the cloud it was given,
+    // which now has them unusable and out of every list.
     covered = detail::pointsOnFixedMesh(*owner);
     if (!covered.empty()) {
-      owner.reset();
       detail::dropPoints(cloud, covered);
-      owner = std::make_unique<detail::Grower>(cloud, p, callbacks);
-      owner->adopt(given, how, bad_mesh); // passed once; dropping free points changes nothing
       r.warnings.push_back(std::to_string(covered.size()) +
                            " points lie on the given mesh and were not meshed again");
     }

@@ -98,7 +98,7 @@ struct Parameters {
   /// joined by growth resumed from their meshes (docs/algorithm.md §8). The blocks depend on
   /// the points and this number alone, so the mesh is the same whatever the thread count. 0
   /// grows the whole cloud as one block; else at least kMinBlockPoints.
-  int block_points = 50000;
+  int block_points = 250000;
 };
 
 /// \brief What a progress callback is told.

@@ -41,17 +41,18 @@ std::vector<std::array<int, 3>> toTriangles(const std::vector<pcl::Vertices>& po
   return t;
 }
 
+int g_block_points = -1;
+
 class IpdRunner : public Runner {
 public:
   IpdRunner(const std::vector<Eigen::Vector3d>& points, bool pcl_tree, bool one_block = false)
       : cloud_(toCloud(points)), pcl_tree_(pcl_tree), one_block_(one_block) {}
   void run() override {
     pcl::ImprovedIPD<pcl::PointXYZ> ipd; // default parameters
-    if (one_block_) {
-      pcl_ipd::Parameters p;
-      p.block_points = 0;
-      ipd.setParameters(p);
-    }
+    if (one_block_)
+      ipd.setBlockPoints(0);
+    else if (g_block_points >= 0)
+      ipd.setBlockPoints(g_block_points);
     ipd.setInputCloud(cloud_);
     if (pcl_tree_)
       ipd.setSearchMethod(
@@ -117,6 +118,10 @@ private:
 
 } // namespace
 
+void setIpdBlockPoints(int points) {
+  g_block_points = points;
+}
+
 const char* methodKey(Method m) {
   switch (m) {
   case Method::Ipd:
@@ -159,13 +164,14 @@ std::string methodDescription(Method m) {
   case Method::IpdKdTree:
   case Method::IpdOneBlock: {
     const pcl_ipd::Parameters d;
+    const int blocks = g_block_points >= 0 ? g_block_points : d.block_points;
     char text[480];
     std::snprintf(
         text, sizeof(text),
         "`pcl::ImprovedIPD<pcl::PointXYZ>` with default parameters (k = %d, theta = "
         "%g°, holes of up to %d edges closed, clouds of 1.5 x %d points or more grown in "
         "blocks of about %d in parallel), no normals, %s",
-        d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges, d.block_points, d.block_points,
+        d.k_nearest, d.theta * 180.0 / M_PI, d.max_hole_edges, blocks, blocks,
         m == Method::IpdKdTree     ? "kNN from a `pcl::search::KdTree` given to setSearchMethod"
         : m == Method::IpdOneBlock ? "the engine's own kNN, and every cloud grown as one block "
                                      "(`block_points = 0`)"

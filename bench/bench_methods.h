@@ -18,6 +18,10 @@ namespace pcl_ipd_bench {
 /// what the seams between blocks cost and what the parallel growth saves.
 enum class Method { Ipd, Gp3, Cgal, IpdKdTree, CgalScaleSpace, IpdOneBlock };
 
+/// ImprovedIPD's block size for Ipd and IpdKdTree (setBlockPoints); below 0 keeps the library's
+/// default. Set before the runs: each runs in a forked child, which inherits it.
+void setIpdBlockPoints(int points);
+
 /// "ipd", "gp3", "cgal", "ipd-kdtree", "cgal-ss", "ipd-1block": --methods and the CSV
 const char* methodKey(Method m);
 const char* methodName(Method m); ///< as the report shows it

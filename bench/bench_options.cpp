@@ -2,6 +2,8 @@
 
 #include "bench_inputs.h"
 
+#include <pcl_ipd/engine/types.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +40,8 @@ void printUsage(std::FILE* out) {
       "  --methods LIST    of ipd,gp3,cgal,cgal-ss,ipd-kdtree,ipd-1block (default: all this\n"
       "                    build has but ipd-kdtree and ipd-1block)\n"
       "  --repeat R        runs per input and method; times and memory are medians (default: %d)\n"
+      "  --block-points N  ImprovedIPD's block size (setBlockPoints) for ipd and ipd-kdtree\n"
+      "                    (default: the library's)\n"
       "  --timeout S       seconds a run may take before it is killed, and as long again for its\n"
       "                    quality checks (default: %g)\n"
       "  --quick           --sizes 10k,100k --repeat 1 unless those are given\n"
@@ -176,6 +180,12 @@ Options parseOptions(int argc, char** argv) {
           o.methods.push_back(*m);
       }
       if (o.methods.empty()) usageError("--methods needs at least one method");
+    } else if (arg == "--block-points") {
+      const double b = parseNumber(arg, value());
+      if (b != std::floor(b) || (b != 0 && b < pcl_ipd::kMinBlockPoints) || b > 1e9)
+        usageError("--block-points must be 0 or at least " +
+                   std::to_string(pcl_ipd::kMinBlockPoints));
+      o.block_points = static_cast<int>(b);
     } else if (arg == "--repeat") {
       const double r = parseNumber(arg, value());
       if (r != std::floor(r) || r < 1 || r > 100) usageError("--repeat must be in 1..100");

@@ -22,6 +22,7 @@ struct Options {
   std::vector<Method> methods;    ///< default: every method this build has
   std::vector<std::string> files; ///< default: the shipped data, see shippedFiles()
   int repeat = 3;
+  int block_points = -1;     ///< for ipd and ipd-kdtree; -1: the library's default
   double timeout = 600;      ///< seconds per method run, and as long again for its quality checks
   std::string markdown, csv; ///< output files; markdown goes to stdout when not given
   std::string plot;    ///< image the markdown links to (made afterwards from the CSV by gnuplot)

@@ -113,6 +113,7 @@ private:
 
 int main(int argc, char** argv) {
   const Options o = parseOptions(argc, argv);
+  setIpdBlockPoints(o.block_points);
   Bench bench(o);
   int status = 0;
 

@@ -129,10 +129,12 @@ bool Grower::joinsTwoLoops(int i, int g) const {
 // The rims of a strip that growth could not cross from either side (where a scan meets the
 // mesh it was added to: docs/algorithm.md §7) join as well, whatever
 // their shape: the strip is the handle the surface has.
+// Only where a mesh was given: in a run from seeds, side-by-side loops are as often two holes
+// along a ridge of a scan (two spurious handles on the bundled LiDAR sweep).
 bool Grower::tunnelAllowed(int i, int g) const {
   return tunnel_pass_ && !loopShorterThan(i, params_.min_tunnel_edges) &&
          !loopShorterThan(g, params_.min_tunnel_edges) &&
-         ((roundTunnel(i) && roundTunnel(g)) || stripBetween(i, g));
+         ((roundTunnel(i) && roundTunnel(g)) || (mesh_.fixedTriangles() > 0 && stripBetween(i, g)));
 }
 
 std::vector<int> Grower::loopFrom(int v) const {

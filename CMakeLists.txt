@@ -55,6 +55,8 @@ add_library(pcl_ipd SHARED
   src/engine/triangle_grid.cpp
   src/engine/integrity.cpp
   src/engine/grower.cpp
+  src/engine/front_loops.cpp
+  src/engine/adoption.cpp
   src/engine/seeding.cpp
   src/engine/surface_checks.cpp
   src/engine/hole_filler.cpp

@@ -668,24 +668,31 @@ void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
   }
 }
 
+namespace {
+
+/// Fields x, y, z (indices into `fields`) of the point at p, as doubles.
+Eigen::Vector3d readVector(const std::vector<pcl::PCLPointField>& f, const std::uint8_t* p, int x,
+                           int y, int z) {
+  return Eigen::Vector3d(readValue(p + f[x].offset, f[x].datatype),
+                         readValue(p + f[y].offset, f[y].datatype),
+                         readValue(p + f[z].offset, f[z].datatype));
+}
+
+} // namespace
+
 void toPoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
               std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>* normals) {
   const auto& f = cloud.fields;
   const std::size_t n = pointCount(cloud);
-  const auto vec = [&f](const std::uint8_t* p, int x, int y, int z) {
-    return Eigen::Vector3d(readValue(p + f[x].offset, f[x].datatype),
-                           readValue(p + f[y].offset, f[y].datatype),
-                           readValue(p + f[z].offset, f[z].datatype));
-  };
   points.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    points[i] = vec(pointData(cloud, i), layout.x, layout.y, layout.z);
+    points[i] = readVector(f, pointData(cloud, i), layout.x, layout.y, layout.z);
   if (!normals) return;
   normals->clear();
   if (!layout.hasNormals()) return;
   normals->resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    (*normals)[i] = vec(pointData(cloud, i), layout.nx, layout.ny, layout.nz);
+    (*normals)[i] = readVector(f, pointData(cloud, i), layout.nx, layout.ny, layout.nz);
 }
 
 bool hasDoubleCoordinates(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout) {
@@ -746,17 +753,12 @@ std::string transformCloud(pcl::PCLPointCloud2& cloud, const FieldLayout& layout
   const Eigen::Vector3d t = pose.topRightCorner<3, 1>();
   for (std::size_t k = 0; k < pointCount(cloud); ++k) {
     auto* p = const_cast<std::uint8_t*>(pointData(cloud, k));
-    const auto vec = [&](int x, int y, int z) {
-      return Eigen::Vector3d(readValue(p + f[x].offset, f[x].datatype),
-                             readValue(p + f[y].offset, f[y].datatype),
-                             readValue(p + f[z].offset, f[z].datatype));
-    };
-    const Eigen::Vector3d q = r * vec(layout.x, layout.y, layout.z) + t;
+    const Eigen::Vector3d q = r * readVector(f, p, layout.x, layout.y, layout.z) + t;
     write(p, layout.x, q.x());
     write(p, layout.y, q.y());
     write(p, layout.z, q.z());
     if (!normals) continue;
-    const Eigen::Vector3d n = r * vec(layout.nx, layout.ny, layout.nz);
+    const Eigen::Vector3d n = r * readVector(f, p, layout.nx, layout.ny, layout.nz);
     write(p, layout.nx, n.x());
     write(p, layout.ny, n.y());
     write(p, layout.nz, n.z());

@@ -148,24 +148,12 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
                  const Parameters& params, GrowthObserver* observer) {
   const Eigen::Vector3d& up = params.up;
   const int n = static_cast<int>(c.pos.size());
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  for (const Triangle& t : tris)
-    for (int s = 1; s < 3; ++s) {
-      const int a = findRoot(parent, t[0]), b = findRoot(parent, t[s]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-  std::vector<int> patch(n, -1), label(n, -1);
-  int patches = 0;
+  std::vector<int> patch;
+  const int patches = labelComponents(tris, n, patch);
   std::vector<Eigen::Vector3f> normal(n, Eigen::Vector3f::Zero());
   for (const Triangle& t : tris) {
-    const int root = findRoot(parent, t[0]);
-    if (label[root] < 0) label[root] = patches++;
     const Eigen::Vector3d w = (c.pos[t[1]] - c.pos[t[0]]).cross(c.pos[t[2]] - c.pos[t[0]]);
-    for (const int v : t) {
-      patch[v] = label[root];
-      normal[v] += w.cast<float>();
-    }
+    for (const int v : t) normal[v] += w.cast<float>();
   }
   if (patches < 2) return;
   std::vector<std::tuple<int, int, double>> votes;

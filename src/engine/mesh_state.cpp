@@ -1,10 +1,32 @@
 #include "engine/mesh_state.h"
 
 #include <cassert>
+#include <numeric>
 #include <string>
 
 namespace pcl_ipd {
 namespace detail {
+
+int labelComponents(const std::vector<Triangle>& tris, int vertex_count, std::vector<int>& label) {
+  std::vector<int> parent(vertex_count);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& t : tris) {
+    const int a = findRoot(parent, t[0]);
+    for (int s = 1; s < 3; ++s) {
+      const int b = findRoot(parent, t[s]);
+      if (a != b) parent[b] = a;
+    }
+  }
+  std::vector<int> root_label(vertex_count, -1);
+  label.assign(vertex_count, -1);
+  int count = 0;
+  for (const auto& t : tris) {
+    const int root = findRoot(parent, t[0]);
+    if (root_label[root] == -1) root_label[root] = count++;
+    for (const int v : t) label[v] = root_label[root];
+  }
+  return count;
+}
 
 MeshState::MeshState(int n) : first_edge_(n, -1), out_(2 * n, -1), in_(2 * n, -1) {}
 

@@ -29,6 +29,11 @@ inline int findRoot(std::vector<int>& parent, int v) {
   return v;
 }
 
+/// The connected component of every vertex of `tris` (-1 for the others, of `vertex_count`),
+/// numbered in the order of each component's first triangle, so that they are deterministic;
+/// returns how many there are.
+int labelComponents(const std::vector<Triangle>& tris, int vertex_count, std::vector<int>& label);
+
 class MeshState {
 public:
   explicit MeshState(int vertex_count);

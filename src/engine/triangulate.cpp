@@ -29,27 +29,6 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Component labels in order of each component's first triangle, so they are deterministic.
-void labelComponents(const std::vector<detail::Triangle>& tris, Result& r) {
-  std::vector<int> parent(r.states.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  for (const auto& t : tris) {
-    const int a = detail::findRoot(parent, t[0]);
-    for (int s = 1; s < 3; ++s) {
-      const int b = detail::findRoot(parent, t[s]);
-      if (a != b) parent[b] = a;
-    }
-  }
-  std::vector<int> label(r.states.size(), -1);
-  r.part_ids.assign(r.states.size(), -1);
-  r.components = 0;
-  for (const auto& t : tris) {
-    const int root = detail::findRoot(parent, t[0]);
-    if (label[root] == -1) label[root] = r.components++;
-    for (int v : t) r.part_ids[v] = label[root];
-  }
-}
-
 void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mesh, bool cancelled,
                 Result& r) {
   const int n = static_cast<int>(cloud.pos.size());
@@ -181,7 +160,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
     }
   } else if (!parts.triangles.empty()) {
     // Only where two blocks' triangles may meet are they tested; those that do are taken out
-    // (and the fewest more that keep the rest a manifold), and growth fills in after them.
+    // (and at vertices left with two fans, the smaller ones), and growth fills in after them.
     for (int attempt = 0;; ++attempt) {
       std::vector<int> conflicts;
       detail::Grower::Adoption how;
@@ -243,7 +222,8 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
     if (mesh.alive(static_cast<int>(t))) r.triangles.push_back(mesh.triangles()[t]);
   fillStates(cloud, mesh, r.cancelled, r);
   for (const int v : covered) r.states[v] = PointState::Free;
-  labelComponents(r.triangles, r);
+  r.components =
+      detail::labelComponents(r.triangles, static_cast<int>(r.states.size()), r.part_ids);
   r.boundary_loops = detail::frontLoops(mesh);
   r.times.output = since(t0);
 

@@ -364,4 +364,40 @@ std::string interrupted(const std::string& path) {
 }
 
 } // namespace reader_detail
+
+std::string forEachPointChunk(
+    const std::string& path, const PointRecords& records, std::size_t chunk,
+    const std::function<void(std::uint64_t first, const std::vector<double>& xyz)>& each,
+    const std::atomic<bool>* cancel) {
+  using namespace reader_detail;
+  Input in;
+  if (std::string e = in.open(path); !e.empty()) return e;
+  if (!in.skip(records.data_offset)) return problem(path, "the file is shorter than its header");
+  chunk = std::max<std::size_t>(chunk, 1);
+  std::vector<std::uint8_t> raw(chunk * records.record_bytes);
+  std::vector<double> xyz;
+  for (std::uint64_t first = 0; first < records.count; first += chunk) {
+    if (cancelled(cancel)) return interrupted(path);
+    const std::size_t n =
+        static_cast<std::size_t>(std::min<std::uint64_t>(chunk, records.count - first));
+    if (!in.read(raw.data(), n * records.record_bytes))
+      return in.error().empty() ? problem(path, "the file ended while its data was read")
+                                : cannotRead(path, in.error());
+    xyz.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const std::uint8_t* src = raw.data() + i * records.record_bytes + records.offset[a];
+        if (records.datatype[a] == pcl::PCLPointField::FLOAT64) {
+          std::memcpy(&xyz[3 * i + a], src, sizeof(double));
+        } else {
+          float f;
+          std::memcpy(&f, src, sizeof f);
+          xyz[3 * i + a] = f;
+        }
+      }
+    each(first, xyz);
+  }
+  return {};
+}
+
 } // namespace pcl_ipd_cli

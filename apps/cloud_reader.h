@@ -23,6 +23,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,6 +48,33 @@ std::string readPLY(const std::string& path, pcl::PCLPointCloud2& cloud, std::si
 std::string readPLYMesh(const std::string& path, pcl::PCLPointCloud2& cloud,
                         std::vector<std::vector<std::uint32_t>>& faces,
                         const std::atomic<bool>* cancel = nullptr);
+
+/// \brief Where the coordinates of each point lie in a binary file, for reading it a piece at a
+/// time instead of whole (pcl_ipd_reconstruct -max_memory).
+struct PointRecords {
+  std::uint64_t count = 0;       ///< points in the file
+  std::uint64_t data_offset = 0; ///< file offset of the first point's record
+  std::uint64_t record_bytes = 0;
+  std::uint32_t offset[3] = {0, 0, 0};  ///< of x, y and z within a record
+  std::uint8_t datatype[3] = {0, 0, 0}; ///< pcl::PCLPointField FLOAT32 or FLOAT64, host order
+};
+
+/// \brief The records of a PCD file with DATA binary and FLOAT x, y and z fields.
+/// \return "" or one line saying why the file cannot be read this way (ascii or compressed data
+/// among them: those need the whole file in memory). The header counts are checked against the
+/// file's size as readPCD() does.
+std::string openPCDRecords(const std::string& path, PointRecords& records);
+/// \brief The records of a binary little-endian PLY file whose first element is the vertex
+/// element, without list properties, with float or double x, y and z.
+std::string openPLYRecords(const std::string& path, PointRecords& records);
+
+/// \brief Reads the points of `records` in file order, `chunk` at a time: `each(first, xyz)` gets
+/// the index of the first and their coordinates, 3 per point. Returns "" or what went wrong;
+/// stops, with interrupted(), when `cancel` becomes true.
+std::string forEachPointChunk(
+    const std::string& path, const PointRecords& records, std::size_t chunk,
+    const std::function<void(std::uint64_t first, const std::vector<double>& xyz)>& each,
+    const std::atomic<bool>* cancel = nullptr);
 
 /// Shared by the PCD and PLY readers (and tested on their own); not meant for other callers.
 namespace reader_detail {
@@ -114,6 +142,16 @@ std::string printable(std::string_view s, std::size_t max_length = 40);
 std::string problem(const std::string& path, const std::string& what);
 /// \brief "cannot read 'path': reason" (scripts grep for the prefix).
 std::string cannotRead(const std::string& path, const std::string& reason);
+
+/// \brief Opens `path` into `in` and reads its header with `read`, the format's own parser.
+/// \return "" or the message, naming the file.
+template <class Header, class Read>
+std::string openWithHeader(const std::string& path, Input& in, Header& h, Read read) {
+  if (std::string e = in.open(path); !e.empty()) return e;
+  if (std::string e = read(in, h); !e.empty())
+    return in.error().empty() ? problem(path, e) : cannotRead(path, in.error());
+  return {};
+}
 
 inline bool cancelled(const std::atomic<bool>* cancel) {
   return cancel && cancel->load(std::memory_order_relaxed);

@@ -371,10 +371,8 @@ std::string readAscii(Input& in, pcl::PCLPointCloud2& cloud, std::uint64_t n, st
 std::string read(const std::string& path, pcl::PCLPointCloud2& cloud,
                  const std::atomic<bool>* cancel) {
   Input in;
-  if (std::string e = in.open(path); !e.empty()) return e;
   Header h;
-  if (std::string e = readHeader(in, h); !e.empty())
-    return in.error().empty() ? problem(path, e) : cannotRead(path, in.error());
+  if (std::string e = openWithHeader(path, in, h, readHeader); !e.empty()) return e;
   if (std::string e = layout(h, cloud); !e.empty()) return problem(path, e);
   if (cancelled(cancel)) return interrupted(path);
   std::uint64_t bytes = 0;
@@ -401,6 +399,36 @@ std::string read(const std::string& path, pcl::PCLPointCloud2& cloud,
 }
 
 } // namespace
+
+std::string openPCDRecords(const std::string& path, PointRecords& records) {
+  records = PointRecords();
+  Input in;
+  Header h;
+  if (std::string e = openWithHeader(path, in, h, readHeader); !e.empty()) return e;
+  pcl::PCLPointCloud2 cloud;
+  if (std::string e = layout(h, cloud); !e.empty()) return problem(path, e);
+  if (h.encoding != Encoding::Binary)
+    return problem(path, "only DATA binary PCD can be read in pieces");
+  bool found[3] = {false, false, false};
+  for (const auto& f : cloud.fields)
+    for (int a = 0; a < 3; ++a)
+      if (f.name == std::string(1, static_cast<char>('x' + a))) {
+        if (f.datatype != Field::FLOAT32 && f.datatype != Field::FLOAT64)
+          return problem(path, "field " + f.name + " is not FLOAT");
+        found[a] = true;
+        records.offset[a] = f.offset;
+        records.datatype[a] = f.datatype;
+      }
+  if (!found[0] || !found[1] || !found[2]) return problem(path, "the cloud lacks x, y or z");
+  records.count = h.points;
+  records.record_bytes = cloud.point_step;
+  records.data_offset = in.offset();
+  std::uint64_t bytes = 0;
+  if (!multiply(h.points, cloud.point_step, bytes) || bytes > in.remaining())
+    return problem(
+        path, tooSmall(h.points, std::to_string(cloud.point_step) + " bytes each", in.remaining()));
+  return {};
+}
 
 std::string readPCD(const std::string& path, pcl::PCLPointCloud2& cloud,
                     const std::atomic<bool>* cancel) {

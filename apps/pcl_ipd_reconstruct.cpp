@@ -3,6 +3,7 @@
 
 #include "cli_options.h"
 #include "cli_support.h"
+#include "tiled_reconstruct.h"
 
 #include <pcl_ipd/engine/reconstruct.h>
 
@@ -85,8 +86,9 @@ struct Options {
   pcl_ipd::Parameters params;
   /// Scans meshed in turn after the input, each with the file of its pose (may be empty).
   std::vector<std::pair<std::string, std::string>> adds;
-  int slices = 0;       ///< > 1: the input cut into this many slices, meshed in turn
-  bool compare = false; ///< time a full run on the same points after every step too
+  int slices = 0;               ///< > 1: the input cut into this many slices, meshed in turn
+  bool compare = false;         ///< time a full run on the same points after every step too
+  std::uint64_t max_memory = 0; ///< > 0: mesh in tiles within this many bytes
   bool ascii = false;
   bool json = false;
   bool quiet = false;
@@ -119,6 +121,12 @@ void printUsage(std::FILE* out, const char* program) {
       "                        frame; the scan must have the input's fields\n"
       "  -slices <n>           mesh the input in n slices along its longest axis, in turn\n"
       "  -compare              after every step, also time one run on all its points\n"
+      "\n"
+      "Clouds larger than memory:\n"
+      "  -max_memory <size>    stay within this much memory (2G, 512M): mesh the cloud in\n"
+      "                        slabs, in turn, each resumed from the one before, and\n"
+      "                        stream the mesh out (binary PCD or little-endian PLY in,\n"
+      "                        binary PLY of x, y, z and faces out); --max-memory too\n"
       "\n"
       "Exit status: 0 done, 1 input/output error, 2 bad arguments,\n"
       "130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM, at any stage (a partial mesh\n"
@@ -162,6 +170,8 @@ Options parseArguments(int argc, char** argv) {
       if (o.slices < 2 || o.slices > 1000) throw UsageError{"-slices must be in [2, 1000]"};
     } else if (arg == "-compare") {
       o.compare = true;
+    } else if (arg == "-max_memory" || arg == "--max-memory") {
+      o.max_memory = pcl_ipd_cli::parseByteSize(arg, value());
     } else if (arg.size() > 1 && arg[0] == '-') {
       throw UsageError{"unknown option '" + arg + "' (see -h)"};
     } else {
@@ -174,6 +184,11 @@ Options parseArguments(int argc, char** argv) {
   o.input = files[0];
   o.output = files[1];
   if (o.slices > 0 && !o.adds.empty()) throw UsageError{"-slices and -add do not mix"};
+  if (o.max_memory > 0 && (o.slices > 0 || !o.adds.empty()))
+    throw UsageError{"-max_memory does not mix with -add or -slices"};
+  if (o.max_memory > 0 &&
+      (o.ascii || pcl_ipd_cli::formatFromPath(o.output) != pcl_ipd_cli::FileFormat::PLY))
+    throw UsageError{"-max_memory writes binary PLY only (output .ply, no -ascii)"};
   if (o.compare && o.slices == 0 && o.adds.empty())
     throw UsageError{"-compare needs a sequence (-add or -slices)"};
 
@@ -577,7 +592,83 @@ std::string checkWritable(const std::string& path) {
   return {};
 }
 
+// -max_memory: the cloud never in memory whole (tiled_reconstruct.h).
+int runTiled(const Options& o) {
+  pcl::console::TicToc total;
+  total.tic();
+  if (o.json) pcl::console::setVerbosityLevel(pcl::console::L_WARN);
+  installInterruptHandler();
+  const bool draw = !o.quiet && (o.force_progress || isatty(STDERR_FILENO));
+  ProgressBar bar(draw);
+  pcl_ipd_cli::TiledSettings settings;
+  settings.max_memory = o.max_memory;
+  settings.params = o.params;
+  settings.progress = [&bar](const pcl_ipd::Progress& p) { return bar.update(p); };
+  settings.cancel = &g_interrupted;
+  pcl_ipd_cli::TiledReport r;
+  const std::string problem = pcl_ipd_cli::reconstructTiled(o.input, o.output, settings, r);
+  bar.finish();
+  for (const auto& w : r.warnings) print_warn("Warning: %s\n", w.c_str());
+  if (!problem.empty()) {
+    print_error("%s\n", problem.c_str());
+    return g_interrupted.load() ? interruptedExitCode() : kExitFailure;
+  }
+  const double seconds = total.toc() / 1000.0;
+  if (o.json) {
+    std::printf("{\"input\": %s, \"output\": %s, \"max_memory\": %llu, \"points_total\": %llu, "
+                "\"points_usable\": %llu, \"points_used\": %llu, \"triangles\": %llu, "
+                "\"axis\": %d, \"budget_points\": %llu, \"max_loaded\": %llu, "
+                "\"cancelled\": %s, \"seconds\": %s, \"tiles\": [",
+                jsonString(o.input).c_str(), jsonString(o.output).c_str(),
+                static_cast<unsigned long long>(o.max_memory),
+                static_cast<unsigned long long>(r.points),
+                static_cast<unsigned long long>(r.usable), static_cast<unsigned long long>(r.used),
+                static_cast<unsigned long long>(r.triangles), r.axis,
+                static_cast<unsigned long long>(r.budget_points),
+                static_cast<unsigned long long>(r.max_loaded), r.cancelled ? "true" : "false",
+                jsonNumber(seconds).c_str());
+    for (std::size_t t = 0; t < r.tiles.size(); ++t) {
+      const auto& s = r.tiles[t];
+      std::printf("%s{\"loaded\": %llu, \"given\": %llu, \"made\": %llu, \"written\": %llu, "
+                  "\"spacing\": %s, \"seconds\": %s}",
+                  t ? ", " : "", static_cast<unsigned long long>(s.loaded),
+                  static_cast<unsigned long long>(s.given), static_cast<unsigned long long>(s.made),
+                  static_cast<unsigned long long>(s.written), jsonNumber(s.spacing).c_str(),
+                  jsonNumber(s.seconds).c_str());
+    }
+    std::printf("]}\n");
+  } else {
+    std::printf("  tile    points   carried in        made     written   spacing   time (s)\n");
+    for (std::size_t t = 0; t < r.tiles.size(); ++t) {
+      const auto& s = r.tiles[t];
+      std::printf("  %4zu  %8llu  %11llu  %10llu  %10llu  %8.3g  %9.2f\n", t + 1,
+                  static_cast<unsigned long long>(s.loaded),
+                  static_cast<unsigned long long>(s.given), static_cast<unsigned long long>(s.made),
+                  static_cast<unsigned long long>(s.written), s.spacing, s.seconds);
+    }
+    std::printf("Tiles: %zu across %c, at most %llu points each (limit %llu)\n", r.tiles.size(),
+                "xyz"[r.axis], static_cast<unsigned long long>(r.max_loaded),
+                static_cast<unsigned long long>(r.budget_points));
+    std::printf("Triangles: %llu, points used: %llu of %llu usable (%.2f %%)%s\n",
+                static_cast<unsigned long long>(r.triangles),
+                static_cast<unsigned long long>(r.used), static_cast<unsigned long long>(r.usable),
+                r.usable ? 100.0 * static_cast<double>(r.used) / static_cast<double>(r.usable)
+                         : 0.0,
+                r.cancelled ? " (cancelled: partial mesh)" : "");
+    std::printf("Wrote %s (binary PLY) in %.2f s\n", o.output.c_str(), seconds);
+  }
+  if (r.cancelled || g_interrupted.load()) return interruptedExitCode();
+  return kExitOk;
+}
+
 int run(const Options& o) {
+  if (o.max_memory > 0) {
+    if (const std::string problem = checkWritable(o.output); !problem.empty()) {
+      print_error("Cannot write '%s': %s\n", o.output.c_str(), problem.c_str());
+      return kExitFailure;
+    }
+    return runTiled(o);
+  }
   pcl::console::TicToc total;
   total.tic();
   // PCL_INFO goes to stdout and would corrupt the JSON document.

@@ -493,10 +493,8 @@ std::string read(const std::string& path, pcl::PCLPointCloud2& cloud, std::size_
                  std::vector<std::vector<std::uint32_t>>* face_lists,
                  const std::atomic<bool>* cancel) {
   Input in;
-  if (std::string e = in.open(path); !e.empty()) return e;
   Header h;
-  if (std::string e = readHeader(in, h); !e.empty())
-    return in.error().empty() ? problem(path, e) : cannotRead(path, in.error());
+  if (std::string e = openWithHeader(path, in, h, readHeader); !e.empty()) return e;
   const bool ascii = h.format == Format::Ascii;
 
   int vertex = -1, grid = -1, camera = -1, face = -1;
@@ -640,6 +638,39 @@ std::string readGuarded(const std::string& path, pcl::PCLPointCloud2& cloud, std
 }
 
 } // namespace
+
+std::string openPLYRecords(const std::string& path, PointRecords& records) {
+  records = PointRecords();
+  Input in;
+  Header h;
+  if (std::string e = openWithHeader(path, in, h, readHeader); !e.empty()) return e;
+  if (h.format != Format::LittleEndian || !hostIsLittleEndian())
+    return problem(path, "only binary little-endian PLY can be read in pieces");
+  if (h.elements.empty() || h.elements[0].name != "vertex")
+    return problem(path, "the vertex element must come first to be read in pieces");
+  const Element& vertex = h.elements[0];
+  bool found[3] = {false, false, false};
+  for (const auto& p : vertex.properties) {
+    if (p.isList()) return problem(path, "a vertex list property stops it being read in pieces");
+    for (int a = 0; a < 3; ++a)
+      if (p.name == std::string(1, static_cast<char>('x' + a))) {
+        if (p.type != Field::FLOAT32 && p.type != Field::FLOAT64)
+          return problem(path, "vertex property " + p.name + " is not float or double");
+        found[a] = true;
+        records.offset[a] = static_cast<std::uint32_t>(records.record_bytes);
+        records.datatype[a] = p.type;
+      }
+    records.record_bytes += datatypeSize(p.type);
+  }
+  if (!found[0] || !found[1] || !found[2])
+    return problem(path, "the vertex element lacks x, y or z");
+  records.count = vertex.count;
+  records.data_offset = in.offset();
+  if (minimumBytes(vertex, false) > in.remaining())
+    return problem(path, "element vertex declares " + std::to_string(vertex.count) +
+                             " vertices, more than the file holds");
+  return {};
+}
 
 std::string readPLY(const std::string& path, pcl::PCLPointCloud2& cloud, std::size_t* faces,
                     const std::atomic<bool>* cancel) {

@@ -44,6 +44,9 @@ endif()
 if(TARGET pcl_ipd_cli_support)
   pcl_ipd_add_test(test_cloud_reader test_cloud_reader.cpp)
   target_link_libraries(test_cloud_reader PRIVATE pcl_ipd_cli_support pcl_io)
+  # Meshing in tiles (apps/tiled_reconstruct.h).
+  pcl_ipd_add_test(test_tiled test_tiled.cpp)
+  target_link_libraries(test_tiled PRIVATE pcl_ipd_cli_support)
 endif()
 
 # Another project finds the installed package with CMAKE_PREFIX_PATH only.

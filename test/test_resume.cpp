@@ -199,6 +199,50 @@ TEST(Resume, HolesOfTheGivenMeshAreFilledAroundItsTriangles) {
   EXPECT_EQ(rep.component_genus, std::vector<int>{0}) << rep.summary();
 }
 
+// Finished points (GivenMesh::finished) get no new triangle: the rim of a hole made finished
+// keeps the hole open, while the same mesh without them closes it; a finished point that is no
+// vertex of the mesh is refused.
+TEST(Resume, FinishedPointsGetNoNewTriangle) {
+  const Sample s = sphere(8000, 4);
+  const pcl_ipd::Result one = pcl_ipd::reconstructPoints(s.points, {}, {});
+  Triangles kept;
+  std::vector<char> in_cap(s.points.size(), 0);
+  for (std::size_t v = 0; v < s.points.size(); ++v)
+    in_cap[v] = (s.points[v] - Eigen::Vector3d::UnitX()).norm() < 0.3;
+  for (const auto& t : one.triangles)
+    if (!in_cap[t[0]] && !in_cap[t[1]] && !in_cap[t[2]]) kept.push_back(t);
+  // The rim: vertices of kept triangles that lost one.
+  std::vector<char> rim(s.points.size(), 0);
+  for (const auto& t : one.triangles)
+    if (in_cap[t[0]] || in_cap[t[1]] || in_cap[t[2]])
+      for (const int v : t)
+        if (!in_cap[v]) rim[v] = 1;
+  std::vector<int> finished;
+  for (std::size_t v = 0; v < rim.size(); ++v)
+    if (rim[v]) finished.push_back(static_cast<int>(v));
+  ASSERT_GT(finished.size(), 10u);
+
+  const pcl_ipd::Result open = pcl_ipd::resumeFromMesh(s.points, {}, {kept, true, finished}, {});
+  ASSERT_TRUE(open.ok) << open.message;
+  EXPECT_TRUE(startsWith(open.triangles, kept));
+  for (std::size_t t = kept.size(); t < open.triangles.size(); ++t)
+    for (const int v : open.triangles[t]) EXPECT_FALSE(rim[v]) << "new triangle at finished " << v;
+  const MeshReport rep = checkMesh(s.points, open.triangles);
+  EXPECT_TRUE(rep.isCleanManifold()) << rep.summary();
+  EXPECT_GE(rep.boundary_loops, 1u) << rep.summary();
+
+  const pcl_ipd::Result closed = pcl_ipd::resumeFromMesh(s.points, {}, {kept, true}, {});
+  EXPECT_EQ(checkMesh(s.points, closed.triangles).boundary_loops, 0u);
+
+  const int free_point =
+      static_cast<int>(std::find(in_cap.begin(), in_cap.end(), char{1}) - in_cap.begin());
+  const pcl_ipd::Result bad =
+      pcl_ipd::resumeFromMesh(s.points, {}, {kept, true, {finished[0], free_point}}, {});
+  EXPECT_FALSE(bad.ok);
+  EXPECT_TRUE(bad.triangles.empty());
+  EXPECT_NE(bad.message.find("finished point 1"), std::string::npos) << bad.message;
+}
+
 // A cancelled resumed run still holds the given mesh, first, and a consistent partial mesh.
 TEST(Resume, CancelKeepsTheGivenMesh) {
   const Sample s = sphere(30000, 5);

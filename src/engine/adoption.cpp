@@ -30,6 +30,18 @@ bool Grower::adopt(const std::vector<Triangle>& given, const Adoption& how, std:
     why = "the given mesh is not an oriented manifold: " + why;
     return false;
   }
+  if (how.finished && !how.finished->empty()) {
+    finished_.assign(n, 0);
+    for (std::size_t i = 0; i < how.finished->size(); ++i) {
+      const int v = (*how.finished)[i];
+      if (v < 0 || v >= n || mesh_.kind(v) == VertexKind::Free) {
+        why = "finished point " + std::to_string(i) +
+              " of the list is not a vertex of the given mesh";
+        return false;
+      }
+      finished_[v] = 1;
+    }
+  }
   bool clear = true;
   const auto conflict = [&](std::size_t t) {
     if (clear) why = "triangle " + std::to_string(t) + " of the given mesh intersects another";

@@ -290,6 +290,7 @@ void Grower::processEdge(int i, int j) {
 // hole being closed), passes this one rule (docs/algorithm.md §4).
 bool Grower::admissible(int a, int b, int c, const IndexedTriangle* pending,
                         const Eigen::Vector3d* pending_normal) {
+  if (!finished_.empty() && (finished_[a] || finished_[b] || finished_[c])) return false;
   if (!wellShaped(a, b, c)) return false;
   const Triangle t = {a, b, c};
   for (int s = 0; s < 3; ++s) {

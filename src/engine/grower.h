@@ -40,6 +40,9 @@ public:
     /// When given, the ids of all the tested triangles that meet one inserted before them are
     /// put here, instead of stopping at the first.
     std::vector<int>* conflicts = nullptr;
+    /// Vertices of `given` that it holds every triangle of (the rest of their fan lies outside
+    /// this cloud: a tile already written, docs/algorithm.md §9): no new triangle may use them.
+    const std::vector<int>* finished = nullptr;
   };
   /// Loads `given` (indices into the cloud, each counter-clockwise about its outward normal) as
   /// fixed triangles whose front run() grows first: growth resumed from an existing mesh
@@ -199,6 +202,7 @@ private:
   std::vector<int> seed_order_;
   std::size_t seed_cursor_ = 0;
   std::vector<char> seed_rejected_;
+  std::vector<char> finished_; ///< Adoption::finished, one flag a vertex (empty: none)
   Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
 
   /// Union-find over components: part_of_[v] is a component id, parent_ links merged ones.

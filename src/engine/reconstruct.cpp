@@ -161,6 +161,8 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
     in.mesh.reserve(mesh.size());
     for (const auto& t : mesh) in.mesh.push_back({local[t[0]], local[t[1]], local[t[2]]});
     in.mesh_trusted = given.trusted;
+    for (const int v : given.finished)
+      in.mesh_finished.push_back(v >= 0 && static_cast<std::size_t>(v) < n ? local[v] : -1);
   }
   bool searched = false;
   if (search) {

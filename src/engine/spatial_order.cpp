@@ -81,6 +81,8 @@ EngineInput toWorkingOrder(EngineInput in, const SpatialOrder& o) {
   w.mesh_trusted = in.mesh_trusted;
   for (auto& t : w.mesh)
     for (int& v : t) v = v >= 0 && v < n ? o.rank[v] : -1;
+  w.mesh_finished = std::move(in.mesh_finished);
+  for (int& v : w.mesh_finished) v = v >= 0 && v < n ? o.rank[v] : -1;
   return w;
 }
 

@@ -107,6 +107,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
       detail::prepareCloud(input, p.k_nearest, cloud, r.message, callbacks.progress, &cancelled);
   const std::vector<detail::Triangle> given = std::move(input.mesh);
   const bool trusted = input.mesh_trusted;
+  const std::vector<int> finished = std::move(input.mesh_finished);
   input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
   r.mean_spacing = cloud.spacing;
@@ -143,6 +144,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   if (!given.empty()) {
     detail::Grower::Adoption how;
     if (trusted) how.tested = [](int) { return false; };
+    how.finished = &finished;
     if (!owner->adopt(given, how, bad_mesh)) {
       r.message = bad_mesh;
       for (std::size_t v = 0; v < cloud.usable.size(); ++v)

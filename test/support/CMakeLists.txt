@@ -9,3 +9,7 @@ add_library(pcl_ipd_test_support STATIC
 target_include_directories(pcl_ipd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_include_directories(pcl_ipd_test_support SYSTEM PUBLIC ${EIGEN_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 target_compile_options(pcl_ipd_test_support PRIVATE ${PCL_IPD_WARNINGS})
+
+add_executable(pcl_ipd_check_mesh check_mesh_file.cpp)
+target_link_libraries(pcl_ipd_check_mesh PRIVATE pcl_ipd_test_support)
+target_compile_options(pcl_ipd_check_mesh PRIVATE ${PCL_IPD_WARNINGS})

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <functional>
+#include <utility>
 #include <vector>
 
 namespace pcl_ipd {
@@ -50,10 +51,16 @@ Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
 
 /// \brief Triangles to resume growth from, with how far they are to be trusted.
 struct GivenMesh {
+  /// `{triangles, trusted}` still reads as before the finished points were added.
+  GivenMesh(std::vector<std::array<int, 3>> tris = {}, bool trust = false,
+            std::vector<int> done = {})
+      : triangles(std::move(tris)), trusted(trust), finished(std::move(done)) {}
   /// Indices into the points, each triangle counter-clockwise about its outward normal.
   std::vector<std::array<int, 3>> triangles;
   /// See EngineInput::mesh_trusted: true skips the test of the triangles against each other.
   bool trusted = false;
+  /// See EngineInput::mesh_finished: vertices of the mesh that get no new triangle.
+  std::vector<int> finished;
 };
 
 /// \brief reconstructPoints() resumed from `mesh`: triangles already made on some of `points`

@@ -32,6 +32,10 @@ struct EngineInput {
   /// this engine on these points), so they are not tested against each other: on a large mesh
   /// that test is most of the cost of resuming. Everything else is still checked.
   bool mesh_trusted = false;
+  /// Optional: points of `mesh` that it holds every triangle of, because the rest of their fan
+  /// lies outside these points (a part of the cloud meshed and written before, as the tiles of
+  /// docs/algorithm.md §9 are). No new triangle uses them.
+  std::vector<int> mesh_finished;
 };
 
 /// \brief Hooks into a run.

@@ -185,7 +185,7 @@ Options parseArguments(int argc, char** argv) {
   o.output = files[1];
   if (o.slices > 0 && !o.adds.empty()) throw UsageError{"-slices and -add do not mix"};
   if (o.max_memory > 0 && (o.slices > 0 || !o.adds.empty()))
-    throw UsageError{"-max_memory does not mix with -add or -slices"};
+    throw UsageError{"-max_memory and -add or -slices do not mix"};
   if (o.max_memory > 0 &&
       (o.ascii || pcl_ipd_cli::formatFromPath(o.output) != pcl_ipd_cli::FileFormat::PLY))
     throw UsageError{"-max_memory writes binary PLY only (output .ply, no -ascii)"};

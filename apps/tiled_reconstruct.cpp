@@ -324,9 +324,14 @@ std::uint64_t parseByteSize(const std::string& option, const std::string& text) 
       digits.pop_back();
     }
   }
-  const double v = parseDouble(option, digits);
-  if (!(v > 0) || v * static_cast<double>(unit) > 1e18)
-    throw UsageError{option + " expects a size such as 2G or 512M, got '" + text + "'"};
+  const UsageError bad{option + " expects a size such as 2G or 512M, got '" + text + "'"};
+  double v = 0;
+  try {
+    v = parseDouble(option, digits);
+  } catch (const UsageError&) {
+    throw bad;
+  }
+  if (!(v > 0) || v * static_cast<double>(unit) > 1e18) throw bad;
   return static_cast<std::uint64_t>(v * static_cast<double>(unit));
 }
 
@@ -548,6 +553,7 @@ std::string reconstructTiled(const std::string& input, const std::string& output
     rim_points.erase(std::unique(rim_points.begin(), rim_points.end()), rim_points.end());
     rim_from = next_from;
     step.spacing = spacing;
+    step.cut = cut;
     step.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     report.tiles.push_back(step);
     if (res.cancelled) break;

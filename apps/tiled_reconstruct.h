@@ -31,6 +31,7 @@ struct TileStep {
   std::uint64_t made = 0;    ///< triangles it added
   std::uint64_t written = 0; ///< triangles it wrote out (the rest go on, or were dropped)
   double spacing = 0;        ///< its median neighbour distance
+  double cut = 0;            ///< where its slab ends along the axis (infinite for the last)
   double seconds = 0;
 };
 

@@ -58,7 +58,8 @@ set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)
 if(TARGET pcl_ipd_reconstruct)
   add_test(NAME cli_exit_codes_and_report
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:pcl_ipd_reconstruct>
-            ${PCL_IPD_TEST_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
+            ${PCL_IPD_TEST_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch
+            $<TARGET_FILE:pcl_ipd_check_mesh>)
 endif()
 
 # pcl_ipd_bench on a 2k sphere: its CSV, ImprovedIPD's clean mesh, timeouts and exit codes.

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # pcl_ipd_reconstruct from the outside: exit codes, messages and the JSON report.
-# Arguments: the program, the test data directory, a scratch directory.
+# Arguments: the program, the test data directory, a scratch directory, pcl_ipd_check_mesh.
 set -uo pipefail
 prog="$1"
 data="$2"
 tmp="$3"
+checker="$4"
 rm -rf "$tmp" && mkdir -p "$tmp"
 fail=0
 expect() { # expect CODE PATTERN -- command...
@@ -78,5 +79,45 @@ assert steps[-1]["triangles"] == r["triangles"] and all("one_run" in s for s in 
 print("ok: sequence report", [s["triangles"] for s in steps])'; then
   fail=1
 fi
+# Larger than memory: a 40k-point sphere in binary PLY, meshed within 110 MiB in several tiles,
+# comes out a clean closed manifold with every point of the file as a vertex.
+python3 - "$tmp/sphere40k.ply" <<'PY'
+import math, random, struct, sys
+random.seed(1)
+pts = []
+while len(pts) < 40000:
+    x, y, z = (random.gauss(0, 1) for _ in range(3))
+    r = math.sqrt(x * x + y * y + z * z)
+    if r > 1e-9:
+        pts.append((x / r, y / r, z / r))
+with open(sys.argv[1], "wb") as f:
+    f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex %d\n" % len(pts))
+    f.write(b"property float x\nproperty float y\nproperty float z\nend_header\n")
+    for p in pts:
+        f.write(struct.pack("<3f", *p))
+PY
+expect 2 "binary PLY only" -- "$prog" "$tmp/sphere40k.ply" "$tmp/tiled.obj" -max_memory 110M
+expect 2 "size" -- "$prog" "$tmp/sphere40k.ply" "$tmp/tiled.ply" -max_memory lots
+expect 2 "do not mix" -- "$prog" "$tmp/sphere40k.ply" "$tmp/tiled.ply" -max_memory 1G -slices 2
+expect 1 "too small" -- "$prog" "$tmp/sphere40k.ply" "$tmp/tiled.ply" -max_memory 64M -q
+expect 1 "in pieces" -- "$prog" "$data/bun_zipper_res4.ply" "$tmp/tiled.ply" -max_memory 1G -q
+[ -e "$tmp/tiled.ply" ] && { echo "FAIL: a failed tiled run left an output"; fail=1; }
+if ! "$prog" "$tmp/sphere40k.ply" "$tmp/tiled.ply" --max-memory 110M -q -json | python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+assert len(r["tiles"]) >= 3, r
+assert r["max_loaded"] <= r["budget_points"], r
+assert r["points_total"] == 40000 and r["points_used"] > 39900, r
+assert sum(t["written"] for t in r["tiles"]) == r["triangles"], r
+print("ok: tiled report", len(r["tiles"]), "tiles,", r["triangles"], "triangles")'; then
+  fail=1
+fi
+if out=$("$checker" "$tmp/tiled.ply") && grep -q "points=40000 " <<<"$out" && grep -q "loops=0 genus=0" <<<"$out"; then
+  echo "ok: tiled mesh clean and closed"
+else
+  echo "FAIL: tiled mesh: $out"
+  fail=1
+fi
+
 [ "$fail" -eq 0 ] && echo "cli: all checks passed"
 exit "$fail"

@@ -63,6 +63,7 @@ add_library(pcl_ipd SHARED
   src/engine/blocks.cpp
   src/engine/spatial_order.cpp
   src/engine/triangulate.cpp
+  src/engine/resume_crop.cpp
   src/engine/reconstruct.cpp
   src/improved_ipd.cpp
 )

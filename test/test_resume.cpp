@@ -108,9 +108,25 @@ TEST_P(Resume, AddedScanKeepsTheMeshAndGetsTheTopologyOfOneRun) {
   EXPECT_LE(rep.boundary_loops, whole.boundary_loops + 1)
       << rep.summary() << "\none run: " << whole.summary();
   EXPECT_GE(rep.vertices_used, s.points.size() * 99 / 100);
-  // Deterministic, and the same when the mesh is trusted (it passes the test it skips).
+  // Trusted, the run is made only where the mesh is open (resume_crop.h) when that is a small
+  // part of the cloud: the same guarantees and topology, and the same result on every run.
   const pcl_ipd::Result again = pcl_ipd::resumeFromMesh(s.points, {}, {first.triangles, true}, {});
-  EXPECT_EQ(again.triangles, r.triangles);
+  ASSERT_TRUE(again.ok) << again.message;
+  EXPECT_TRUE(startsWith(again.triangles, first.triangles));
+  const MeshReport trusted = checkMesh(s.points, again.triangles);
+  EXPECT_TRUE(trusted.isCleanManifold()) << trusted.summary();
+  EXPECT_EQ(trusted.components, rep.components) << trusted.summary();
+  EXPECT_EQ(genus(trusted), genus(rep)) << trusted.summary();
+  EXPECT_LE(trusted.boundary_loops, whole.boundary_loops + 1) << trusted.summary();
+  EXPECT_EQ(again.boundary_loops.size(), trusted.boundary_loops);
+  EXPECT_EQ(static_cast<std::size_t>(again.components), trusted.components);
+  const std::size_t used = static_cast<std::size_t>(
+      std::count_if(again.states.begin(), again.states.end(), [](pcl_ipd::PointState st) {
+        return st == pcl_ipd::PointState::Fixed || st == pcl_ipd::PointState::Boundary;
+      }));
+  EXPECT_EQ(used, trusted.vertices_used);
+  EXPECT_EQ(pcl_ipd::resumeFromMesh(s.points, {}, {first.triangles, true}, {}).triangles,
+            again.triangles);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, Resume, ::testing::ValuesIn(cases()), caseName);

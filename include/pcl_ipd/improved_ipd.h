@@ -117,7 +117,9 @@ public:
    * reconstruct() fails with an error. To add a scan to a finished mesh, append its points to
    * the cloud and pass the mesh here (docs/algorithm.md §7). An empty vector starts afresh.
    * \param[in] trusted the polygons are an earlier result of this class on these points: their
-   * test against each other, most of the cost of resuming a large mesh, is skipped. */
+   * test against each other, most of the cost of resuming a large mesh, is skipped (and without
+   * a search method set, only the part of the mesh that growth can change is loaded; see
+   * pcl_ipd::resumeFromMesh()). */
   void setInitialPolygons(const std::vector<pcl::Vertices>& polygons, bool trusted = false) {
     initial_polygons_ = polygons;
     initial_trusted_ = trusted;

@@ -1,5 +1,8 @@
 #include <pcl_ipd/engine/reconstruct.h>
 
+#include "engine/mesh_state.h"
+#include "engine/resume_crop.h"
+
 #include <pcl_ipd/engine/index_mapping_observer.h>
 #include <pcl_ipd/engine/nearest_neighbours.h>
 
@@ -57,34 +60,79 @@ void toCallerIndices(Result&& local, const std::vector<int>& kept, Result& r) {
   r.times.output += local.times.output;
 }
 
-// Whether each point is a vertex of `mesh` that it closes round: every edge at it has two
-// triangles. (Only a hint for the search; the engine checks the mesh itself.)
-std::vector<char> closedRound(std::size_t n, const std::vector<std::array<int, 3>>& mesh) {
-  std::vector<std::uint64_t> edges;
-  edges.reserve(3 * mesh.size());
-  for (const auto& t : mesh)
-    for (int s = 0; s < 3; ++s) {
-      const auto a = static_cast<std::uint32_t>(std::min(t[s], t[(s + 1) % 3]));
-      const auto b = static_cast<std::uint32_t>(std::max(t[s], t[(s + 1) % 3]));
-      edges.push_back(static_cast<std::uint64_t>(a) << 32 | b);
-    }
-  std::sort(edges.begin(), edges.end());
-  std::vector<char> closed(n, 0);
-  for (const auto& t : mesh)
-    for (const int v : t) closed[v] = 1;
-  for (std::size_t e = 0; e < edges.size();) {
-    std::size_t f = e;
-    while (f < edges.size() && edges[f] == edges[e]) ++f;
-    if (f - e != 2)
-      for (const auto v : {edges[e] >> 32, edges[e] & 0xffffffffu}) closed[v] = 0;
-    e = f;
+Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+           const GivenMesh& given, const Parameters& params, const EngineCallbacks& callbacks,
+           const NeighbourSearch& search, bool may_crop);
+
+// run() on the part of the cloud a trusted mesh leaves open to change (resume_crop.h), the
+// result brought back to the whole cloud: the given triangles all, first, then the new ones.
+Result runCropped(const std::vector<Eigen::Vector3d>& points,
+                  const std::vector<Eigen::Vector3d>& normals, const GivenMesh& given,
+                  const detail::ResumeCrop& crop, const Parameters& params,
+                  const EngineCallbacks& callbacks) {
+  const std::size_t n = points.size();
+  std::vector<int> local(n, -1);
+  for (std::size_t i = 0; i < crop.points.size(); ++i) local[crop.points[i]] = static_cast<int>(i);
+  std::vector<Eigen::Vector3d> pts, nrm;
+  pts.reserve(crop.points.size());
+  for (const int p : crop.points) pts.push_back(points[p]);
+  if (normals.size() == n)
+    for (const int p : crop.points) nrm.push_back(normals[p]);
+  GivenMesh part({}, true, crop.finished);
+  part.triangles.reserve(crop.triangles.size());
+  for (const int t : crop.triangles) {
+    const auto& tri = given.triangles[t];
+    part.triangles.push_back({local[tri[0]], local[tri[1]], local[tri[2]]});
   }
-  return closed;
+  for (const int v : given.finished)
+    if (v >= 0 && static_cast<std::size_t>(v) < n && local[v] >= 0)
+      part.finished.push_back(local[v]);
+  Result c = run(pts, nrm, part, params, callbacks, {}, false);
+  // A refusal names triangles and points of the crop: the whole run names the caller's.
+  if (c.triangles.size() < part.triangles.size() && !c.cancelled)
+    return run(points, normals, given, params, callbacks, {}, false);
+
+  Result r;
+  r.states.assign(n, PointState::None);
+  r.part_ids.assign(n, -1);
+  std::vector<char> cut_off(crop.points.size(), 0); // finished by the crop, not by the caller
+  for (const int i : crop.finished) cut_off[i] = 1;
+  const bool kept = c.triangles.size() >= part.triangles.size();
+  if (kept) {
+    r.triangles = given.triangles;
+    for (std::size_t t = part.triangles.size(); t < c.triangles.size(); ++t) {
+      const auto& tri = c.triangles[t];
+      r.triangles.push_back({crop.points[tri[0]], crop.points[tri[1]], crop.points[tri[2]]});
+    }
+    for (std::size_t p = 0; p < n; ++p)
+      if (crop.closed[p]) r.states[p] = PointState::Fixed;
+  }
+  for (std::size_t i = 0; i < crop.points.size() && c.states.size() == crop.points.size(); ++i)
+    if (!cut_off[i]) r.states[crop.points[i]] = c.states[i];
+  if (kept) {
+    r.components = detail::labelComponents(r.triangles, static_cast<int>(n), r.part_ids);
+    // The loops along the crop's own edge are not the mesh's.
+    for (auto& loop : c.boundary_loops) {
+      if (std::all_of(loop.begin(), loop.end(), [&](int v) { return cut_off[v] != 0; })) continue;
+      for (int& v : loop) v = crop.points[v];
+      r.boundary_loops.push_back(std::move(loop));
+    }
+  }
+  r.blocks = c.blocks;
+  r.duplicates = c.duplicates;
+  r.holes_filled = c.holes_filled;
+  r.mean_spacing = c.mean_spacing;
+  r.cancelled = c.cancelled;
+  r.ok = c.ok;
+  r.message = std::move(c.message);
+  r.warnings = std::move(c.warnings);
+  r.times = c.times;
+  return r;
 }
 
 Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
            const GivenMesh& given, const Parameters& params, const EngineCallbacks& callbacks,
-           const NeighbourSearch& search) {
+           const NeighbourSearch& search, bool may_crop) {
   const std::vector<std::array<int, 3>>& mesh = given.triangles;
   Result r;
   const std::size_t n = points.size();
@@ -105,6 +153,13 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
                     std::to_string(n) + " points";
         return r;
       }
+  // A trusted mesh stays as it is: only its open part and the points it leaves can change.
+  // (A caller's search and observer see the whole cloud, so they get the whole run.)
+  if (may_crop && given.trusted && !search && !callbacks.observer && !mesh.empty()) {
+    detail::ResumeCrop crop;
+    if (detail::cropForResume(points, mesh, crop))
+      return runCropped(points, normals, given, crop, params, callbacks);
+  }
   std::vector<char> pinned;
   if (!mesh.empty()) {
     pinned.assign(n, 0);
@@ -170,7 +225,7 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
   } else if (!in.mesh.empty()) {
     // Only the points the mesh leaves open need lists, and every kClosedSample-th other one,
     // so that the spacing is measured on any mesh (a closed one leaves none open).
-    const std::vector<char> closed = closedRound(n, mesh);
+    const std::vector<char> closed = detail::closedRound(n, mesh);
     std::vector<int> queries;
     for (int i = 0, seen = 0; i < m; ++i)
       if (!closed[sel.kept[i]] || seen++ % kClosedSample == 0) queries.push_back(i);
@@ -257,7 +312,7 @@ Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
                       const Parameters& params, const EngineCallbacks& callbacks,
                       const NeighbourSearch& search) {
   try {
-    return run(points, normals, mesh, params, callbacks, search);
+    return run(points, normals, mesh, params, callbacks, search, true);
   } catch (const std::bad_alloc&) {
     Result r;
     r.message = "out of memory for " + std::to_string(points.size()) + " points";

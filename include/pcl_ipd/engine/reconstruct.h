@@ -58,6 +58,8 @@ struct GivenMesh {
   /// Indices into the points, each triangle counter-clockwise about its outward normal.
   std::vector<std::array<int, 3>> triangles;
   /// See EngineInput::mesh_trusted: true skips the test of the triangles against each other.
+  /// A trusted mesh that closes round most of the cloud is also only loaded, and checked, where
+  /// growth can change it (see resumeFromMesh()).
   bool trusted = false;
   /// See EngineInput::mesh_finished: vertices of the mesh that get no new triangle.
   std::vector<int> finished;
@@ -72,9 +74,12 @@ struct GivenMesh {
 /// that are not finite or copies of each other, is refused with Result::message and no
 /// triangles.
 ///
-/// Points the mesh closes round need no neighbour search: with the engine's own search the
-/// cost of the run then grows with the points left to mesh and the mesh's boundary, not with
-/// the whole cloud (a `search` given is asked for every point).
+/// Points the mesh closes round need no neighbour search. With a trusted mesh, the engine's own
+/// search and no observer, the run is made only on the points the mesh leaves open (those it
+/// does not use, and its boundary vertices), the points within a few mesh edges of them and
+/// the triangles on those, when that is under 70 % of the cloud; the rest comes back as given.
+/// The cost then follows what is new, not the whole cloud: 1 % new points on a 1M-point mesh
+/// cost 3 % of a full run (docs/partitioned.md). A `search` given is asked for every point.
 Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
                       const Parameters& params, const EngineCallbacks& callbacks = {},

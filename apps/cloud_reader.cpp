@@ -373,7 +373,8 @@ std::string forEachPointChunk(
   Input in;
   if (std::string e = in.open(path); !e.empty()) return e;
   if (!in.skip(records.data_offset)) return problem(path, "the file is shorter than its header");
-  chunk = std::max<std::size_t>(chunk, 1);
+  chunk = static_cast<std::size_t>(
+      std::clamp<std::uint64_t>(records.count, 1, std::max<std::size_t>(chunk, 1)));
   std::vector<std::uint8_t> raw(chunk * records.record_bytes);
   std::vector<double> xyz;
   for (std::uint64_t first = 0; first < records.count; first += chunk) {

@@ -630,18 +630,19 @@ int runTiled(const Options& o) {
     for (std::size_t t = 0; t < r.tiles.size(); ++t) {
       const auto& s = r.tiles[t];
       std::printf("%s{\"loaded\": %llu, \"given\": %llu, \"made\": %llu, \"written\": %llu, "
-                  "\"spacing\": %s, \"seconds\": %s}",
+                  "\"spacing\": %s, \"cut\": %s, \"seconds\": %s}",
                   t ? ", " : "", static_cast<unsigned long long>(s.loaded),
                   static_cast<unsigned long long>(s.given), static_cast<unsigned long long>(s.made),
                   static_cast<unsigned long long>(s.written), jsonNumber(s.spacing).c_str(),
-                  jsonNumber(s.seconds).c_str());
+                  jsonNumber(s.cut).c_str(), jsonNumber(s.seconds).c_str());
     }
     std::printf("]}\n");
   } else {
-    std::printf("  tile    points   carried in        made     written   spacing   time (s)\n");
+    std::printf("  tile    ends at    points   carried in        made     written   spacing   "
+                "time (s)\n");
     for (std::size_t t = 0; t < r.tiles.size(); ++t) {
       const auto& s = r.tiles[t];
-      std::printf("  %4zu  %8llu  %11llu  %10llu  %10llu  %8.3g  %9.2f\n", t + 1,
+      std::printf("  %4zu  %9.4g  %8llu  %11llu  %10llu  %10llu  %8.3g  %9.2f\n", t + 1, s.cut,
                   static_cast<unsigned long long>(s.loaded),
                   static_cast<unsigned long long>(s.given), static_cast<unsigned long long>(s.made),
                   static_cast<unsigned long long>(s.written), s.spacing, s.seconds);

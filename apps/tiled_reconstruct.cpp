@@ -67,11 +67,6 @@ struct Histogram {
     return f <= 0 ? 0 : f >= kBins - 1 ? kBins - 1 : static_cast<int>(f);
   }
   double edge(int b) const { return lo + extent * b / kBins; }
-  std::uint64_t between(double a, double b) const {
-    std::uint64_t n = 0;
-    for (int i = bin(a); i <= bin(b); ++i) n += count[i];
-    return n;
-  }
 };
 
 std::string openRecords(const std::string& path, PointRecords& records) {
@@ -188,9 +183,10 @@ public:
     return faces_ ? std::string() : "cannot write '" + faces_path_ + "': " + std::strerror(errno);
   }
 
+  static constexpr std::uint64_t kFaceBytes = 13; // a uchar count and three ints
   bool add(const Tri& t) {
     ++count_;
-    std::uint8_t rec[13];
+    std::uint8_t rec[kFaceBytes];
     rec[0] = 3;
     for (int s = 0; s < 3; ++s) {
       const std::int32_t v = static_cast<std::int32_t>(t[s]);
@@ -201,8 +197,7 @@ public:
   std::uint64_t count() const { return count_; }
 
   /// Every point of the input as a vertex, then the faces; renamed into place at the end.
-  std::string finish(const std::string& input, const PointRecords& records, bool doubles,
-                     const std::atomic<bool>* cancel) {
+  std::string finish(const std::string& input, const PointRecords& records, bool doubles) {
     if (std::fflush(faces_) != 0) return "cannot write '" + faces_path_ + "'";
     std::FILE* out = std::fopen(partial_.c_str(), "wb");
     if (!out) return "cannot write '" + partial_ + "': " + std::strerror(errno);
@@ -216,8 +211,7 @@ public:
     bool ok = true;
     std::vector<std::uint8_t> buf;
     std::string e = forEachPointChunk(
-        input, records, kChunk,
-        [&](std::uint64_t, const std::vector<double>& xyz) {
+        input, records, kChunk, [&](std::uint64_t, const std::vector<double>& xyz) {
           buf.resize(xyz.size() * (doubles ? 8 : 4));
           for (std::size_t i = 0; i < xyz.size(); ++i) {
             if (doubles) {
@@ -228,15 +222,18 @@ public:
             }
           }
           ok = ok && std::fwrite(buf.data(), 1, buf.size(), out) == buf.size();
-        },
-        cancel);
+        });
     std::FILE* in = e.empty() ? std::fopen(faces_path_.c_str(), "rb") : nullptr;
     if (e.empty() && !in) e = "cannot read back '" + faces_path_ + "'";
     if (in) {
       buf.resize(1 << 20);
       std::size_t n;
-      while ((n = std::fread(buf.data(), 1, buf.size(), in)) > 0)
+      std::uint64_t copied = 0;
+      while ((n = std::fread(buf.data(), 1, buf.size(), in)) > 0) {
         ok = ok && std::fwrite(buf.data(), 1, n, out) == n;
+        copied += n;
+      }
+      ok = ok && !std::ferror(in) && copied == count_ * kFaceBytes;
       std::fclose(in);
     }
     ok = std::fclose(out) == 0 && ok;
@@ -296,7 +293,12 @@ bool splitAtCut(const std::vector<std::array<int, 3>>& tris, const std::vector<d
       // Only a vertex within the zone has all its triangles in it.
       if (along[v] < rim_from - zone) return false;
       const auto [b, e] = rim.at(v);
-      for (auto p = b; p != e; ++p) rim.state(p->second) = RimSplit::kCarried;
+      bool more = false;
+      for (auto p = b; p != e; ++p) {
+        more = more || rim.state(p->second) != RimSplit::kCarried;
+        rim.state(p->second) = RimSplit::kCarried;
+      }
+      if (!more) return false; // its whole fan is not one: not a manifold to cut from
       changed = true;
     }
   }
@@ -331,7 +333,7 @@ std::uint64_t parseByteSize(const std::string& option, const std::string& text) 
   } catch (const UsageError&) {
     throw bad;
   }
-  if (!(v > 0) || v * static_cast<double>(unit) > 1e18) throw bad;
+  if (!(v * static_cast<double>(unit) >= 1) || v * static_cast<double>(unit) > 1e18) throw bad;
   return static_cast<std::uint64_t>(v * static_cast<double>(unit));
 }
 
@@ -380,22 +382,21 @@ std::string reconstructTiled(const std::string& input, const std::string& output
     return e;
 
   // The tile size from the memory allowed.
-  std::uint64_t budget = 0;
-  if (settings.tile_points > 0) {
-    budget = static_cast<std::uint64_t>(kTileSlack * static_cast<double>(settings.tile_points));
-  } else {
+  std::uint64_t core = settings.tile_points; // a tile's own slab
+  if (core == 0) {
     const std::uint64_t fixed = kFixedBytes + records.count / 8;
-    if (settings.max_memory <= fixed + kMinTilePoints * kTiledBytesPerPoint)
+    const std::uint64_t least =
+        fixed + static_cast<std::uint64_t>(kTileSlack * kMinTilePoints) * kTiledBytesPerPoint;
+    if (settings.max_memory < least)
       return "a memory limit of " + std::to_string(settings.max_memory >> 20) +
-             " MiB is too small for this cloud: at least " +
-             std::to_string((fixed + 2 * kMinTilePoints * kTiledBytesPerPoint) >> 20) +
+             " MiB is too small for this cloud: at least " + std::to_string((least >> 20) + 1) +
              " MiB are needed";
-    budget = (settings.max_memory - fixed) / kTiledBytesPerPoint;
+    core = static_cast<std::uint64_t>(
+        static_cast<double>((settings.max_memory - fixed) / kTiledBytesPerPoint) / kTileSlack);
   }
-  budget = std::max<std::uint64_t>(budget, kMinTilePoints);
+  core = std::max(core, kMinTilePoints);
+  const auto budget = static_cast<std::uint64_t>(kTileSlack * static_cast<double>(core));
   report.budget_points = budget;
-  const std::uint64_t core =
-      std::max<std::uint64_t>(kMinTilePoints, static_cast<std::uint64_t>(budget / kTileSlack));
   const std::uint64_t tiles = std::max<std::uint64_t>(1, (report.usable + core - 1) / core);
   // Slabs of whole bins, about equal, none above `core` unless one bin is.
   const std::uint64_t share =
@@ -461,6 +462,10 @@ std::string reconstructTiled(const std::string& input, const std::string& output
       for (int b = t == 0 ? 0 : hist.bin(from); b < first_bin[t + 1]; ++b) held += hist.count[b];
       const double want = cut + kOverlapSpacings * spacing;
       to = cut;
+      if (held > budget)
+        report.warnings.push_back("tile " + std::to_string(t + 1) +
+                                  ": its slab and rim alone hold " + std::to_string(held) +
+                                  " points, more than the limit allows");
       for (int b = first_bin[t + 1]; b < kBins && hist.edge(b) < want; ++b) {
         if (held + hist.count[b] > budget) {
           report.warnings.push_back("tile " + std::to_string(t + 1) + ": the overlap was cut to " +
@@ -474,7 +479,7 @@ std::string reconstructTiled(const std::string& input, const std::string& output
       }
     }
 
-    // Load: the slab with its overlap, and the rim (whose points before `from` are not in it).
+    // The rim's points before `from` are not in the slab's range: they are taken by id.
     std::vector<std::uint32_t> ids;
     std::vector<Eigen::Vector3d> pts;
     std::size_t r = 0;
@@ -486,8 +491,15 @@ std::string reconstructTiled(const std::string& input, const std::string& output
             pts.push_back(p);
           }
         });
-        !e.empty())
-      return e;
+        !e.empty()) {
+      if (!(settings.cancel && settings.cancel->load())) return e;
+      report.cancelled = true; // the mesh so far, the rim included, is still written
+      for (const Tri& tri : rim)
+        if (!writer.add(tri)) return "cannot write '" + output + ".faces' (disk full?)";
+      for (const Tri& tri : rim)
+        for (const std::uint32_t v : tri) used[v] = true;
+      break;
+    }
     const auto local = [&ids](std::uint32_t g) {
       return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), g) - ids.begin());
     };
@@ -497,6 +509,7 @@ std::string reconstructTiled(const std::string& input, const std::string& output
     for (const Tri& tri : rim)
       given.triangles.push_back({local(tri[0]), local(tri[1]), local(tri[2])});
     for (const std::uint32_t v : finished) given.finished.push_back(local(v));
+    const std::vector<Tri> carried_in = std::move(rim);
     rim = {};
     TileStep step;
     step.loaded = ids.size();
@@ -511,6 +524,16 @@ std::string reconstructTiled(const std::string& input, const std::string& output
     if (res.triangles.empty() && !given.triangles.empty() && !res.cancelled)
       return "tile " + std::to_string(t + 1) +
              " could not resume from the one before: " + res.message;
+    if (!res.ok && !res.cancelled && res.message.find("memory") != std::string::npos)
+      return "tile " + std::to_string(t + 1) + ": " + res.message;
+    if (!res.ok && !res.cancelled && !res.message.empty())
+      report.warnings.push_back("tile " + std::to_string(t + 1) + ": " + res.message);
+    if (res.cancelled && res.triangles.size() < carried_in.size()) {
+      // Cancelled before growth: the rim is all this tile has.
+      res.triangles.clear();
+      for (const Tri& tri : carried_in)
+        res.triangles.push_back({local(tri[0]), local(tri[1]), local(tri[2])});
+    }
     step.made = res.triangles.size() - std::min(res.triangles.size(), given.triangles.size());
     if (res.mean_spacing > 0) spacing = res.mean_spacing;
     report.cancelled = res.cancelled;
@@ -561,7 +584,8 @@ std::string reconstructTiled(const std::string& input, const std::string& output
   report.triangles = writer.count();
   for (const bool u : used) report.used += u;
   used = {};
-  return writer.finish(input, records, doubles, settings.cancel);
+  // Not cancellable: a cancel asks for the mesh made so far, which this writes.
+  return writer.finish(input, records, doubles);
 }
 
 } // namespace pcl_ipd_cli

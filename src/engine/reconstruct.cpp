@@ -84,9 +84,8 @@ Result runCropped(const std::vector<Eigen::Vector3d>& points,
     const auto& tri = given.triangles[t];
     part.triangles.push_back({local[tri[0]], local[tri[1]], local[tri[2]]});
   }
-  for (const int v : given.finished)
-    if (v >= 0 && static_cast<std::size_t>(v) < n && local[v] >= 0)
-      part.finished.push_back(local[v]);
+  for (const int v : given.finished) // in range: run() checked
+    if (local[v] >= 0) part.finished.push_back(local[v]);
   Result c = run(pts, nrm, part, params, callbacks, {}, false);
   // A refusal names triangles and points of the crop: the whole run names the caller's.
   if (c.triangles.size() < part.triangles.size() && !c.cancelled)
@@ -155,9 +154,15 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
       }
   // A trusted mesh stays as it is: only its open part and the points it leaves can change.
   // (A caller's search and observer see the whole cloud, so they get the whole run.)
-  if (may_crop && given.trusted && !search && !callbacks.observer && !mesh.empty()) {
+  const bool finished_valid = std::all_of(given.finished.begin(), given.finished.end(), [n](int v) {
+    return v >= 0 && static_cast<std::size_t>(v) < n;
+  });
+  if (may_crop && given.trusted && finished_valid && !search && !callbacks.observer &&
+      !mesh.empty()) {
     detail::ResumeCrop crop;
-    if (detail::cropForResume(points, mesh, crop))
+    // Enough points that k is never cut down for the crop alone.
+    const std::size_t least = 4 * static_cast<std::size_t>(params.k_nearest + kExtraNeighbours + 1);
+    if (detail::cropForResume(points, mesh, least, crop))
       return runCropped(points, normals, given, crop, params, callbacks);
   }
   std::vector<char> pinned;

@@ -1,11 +1,15 @@
 #include "engine/resume_crop.h"
 
+#include "engine/mesh_state.h"
+
 #include <pcl_ipd/engine/types.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 namespace pcl_ipd {
 namespace detail {
@@ -46,15 +50,20 @@ std::vector<char> closedRound(std::size_t n, const std::vector<std::array<int, 3
 }
 
 bool cropForResume(const std::vector<Eigen::Vector3d>& points,
-                   const std::vector<std::array<int, 3>>& mesh, ResumeCrop& crop) {
+                   const std::vector<std::array<int, 3>>& mesh, std::size_t min_points,
+                   ResumeCrop& crop) {
   const std::size_t n = points.size();
   crop = ResumeCrop();
+  for (const auto& t : mesh)
+    for (const int v : t)
+      if (!usablePosition(points[v])) return false; // for the whole run to refuse
   crop.closed = closedRound(n, mesh);
   // What can change: points the mesh does not use, and its open vertices.
   std::vector<int> active;
   for (std::size_t p = 0; p < n; ++p)
     if (usablePosition(points[p]) && !crop.closed[p]) active.push_back(static_cast<int>(p));
-  if (static_cast<double>(active.size()) > 0.5 * static_cast<double>(n) || mesh.empty())
+  if (active.empty() || static_cast<double>(active.size()) > 0.5 * static_cast<double>(n) ||
+      mesh.empty())
     return false;
 
   std::vector<double> edges;
@@ -69,7 +78,8 @@ bool cropForResume(const std::vector<Eigen::Vector3d>& points,
     const Eigen::Vector3d q = (p - origin) / cell;
     // Far cells may share a key: that only adds points to the crop.
     const auto c = [](double x, int d) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x)) + d) & 0x1fffff;
+      const double f = std::floor(std::clamp(x, -1e15, 1e15));
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(f) + d) & 0x1fffff;
     };
     return c(q.x(), dx) << 42 | c(q.y(), dy) << 21 | c(q.z(), dz);
   };
@@ -101,7 +111,33 @@ bool cropForResume(const std::vector<Eigen::Vector3d>& points,
       if (outside[p]) crop.finished.push_back(static_cast<int>(crop.points.size()));
       crop.points.push_back(static_cast<int>(p));
     }
-  return static_cast<double>(crop.points.size()) <= kMaxCropShare * static_cast<double>(n);
+  if (crop.points.size() < min_points ||
+      static_cast<double>(crop.points.size()) > kMaxCropShare * static_cast<double>(n))
+    return false;
+  // Growth tells a handle from a join by the components it sees: where the crop cuts a
+  // component of the mesh in two and the two parts lie close (two faces of a plate), it could
+  // make a handle as a join. Parts that far apart no triangle could join.
+  std::vector<int> whole, part;
+  labelComponents(mesh, static_cast<int>(n), whole);
+  std::vector<std::array<int, 3>> cropped;
+  cropped.reserve(crop.triangles.size());
+  for (const int t : crop.triangles) cropped.push_back(mesh[t]);
+  labelComponents(cropped, static_cast<int>(n), part);
+  std::unordered_map<std::uint64_t, std::pair<int, int>> first_in_cell; // (part, whole)
+  for (const auto& t : cropped)
+    for (const int v : t)
+      first_in_cell.emplace(key(points[v], 0, 0, 0), std::make_pair(part[v], whole[v]));
+  for (const auto& t : cropped)
+    for (const int v : t)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = first_in_cell.find(key(points[v], dx, dy, dz));
+            if (it != first_in_cell.end() && it->second.second == whole[v] &&
+                it->second.first != part[v])
+              return false;
+          }
+  return true;
 }
 
 } // namespace detail

@@ -28,9 +28,12 @@ struct ResumeCrop {
 /// The part of the cloud a resumed run can change, with the given triangles on it: every usable
 /// point the mesh does not use and every vertex it does not close round, the points within a
 /// few mesh edges of those, and the triangles with a vertex among them. Returns false when that
-/// is most of the cloud (cropping would save nothing).
+/// is most of the cloud (cropping would save nothing), fewer than `min_points`, nothing at all,
+/// or cuts a component of the mesh in two, and when a mesh vertex is not usable. The mesh must
+/// be one the caller trusts: outside the crop it is not checked.
 bool cropForResume(const std::vector<Eigen::Vector3d>& points,
-                   const std::vector<std::array<int, 3>>& mesh, ResumeCrop& crop);
+                   const std::vector<std::array<int, 3>>& mesh, std::size_t min_points,
+                   ResumeCrop& crop);
 
 } // namespace detail
 } // namespace pcl_ipd

@@ -71,7 +71,10 @@ bool cropForResume(const std::vector<Eigen::Vector3d>& points,
     edges.push_back((points[mesh[t][0]] - points[mesh[t][1]]).norm());
   std::nth_element(edges.begin(), edges.begin() + static_cast<std::ptrdiff_t>(edges.size() / 2),
                    edges.end());
-  const double cell = kCellEdges * edges[edges.size() / 2];
+  // Every new triangle has its vertices among the open points and within reach of their lists:
+  // the triangles left out must lie farther away than any edge reaches.
+  const double longest = *std::max_element(edges.begin(), edges.end());
+  const double cell = std::max(kCellEdges * edges[edges.size() / 2], 2 * longest);
   if (!(cell > 0) || !std::isfinite(cell)) return false;
   const Eigen::Vector3d origin = points[mesh[0][0]];
   const auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
@@ -116,20 +119,26 @@ bool cropForResume(const std::vector<Eigen::Vector3d>& points,
     return false;
   // Growth tells a handle from a join by the components it sees: where the crop cuts a
   // component of the mesh in two and the two parts lie close (two faces of a plate), it could
-  // make a handle as a join. Parts that far apart no triangle could join.
+  // make a handle as a join. Parts that far apart no triangle could join, and parts without an
+  // open vertex (slivers of mesh in a corner of the region) cannot grow at all.
   std::vector<int> whole, part;
   labelComponents(mesh, static_cast<int>(n), whole);
   std::vector<std::array<int, 3>> cropped;
   cropped.reserve(crop.triangles.size());
   for (const int t : crop.triangles) cropped.push_back(mesh[t]);
-  labelComponents(cropped, static_cast<int>(n), part);
+  const int parts = labelComponents(cropped, static_cast<int>(n), part);
+  std::vector<char> growing(static_cast<std::size_t>(parts), 0);
+  for (const auto& t : cropped)
+    for (const int v : t)
+      if (!crop.closed[v]) growing[part[v]] = 1;
   std::unordered_map<std::uint64_t, std::pair<int, int>> first_in_cell; // (part, whole)
   for (const auto& t : cropped)
     for (const int v : t)
-      first_in_cell.emplace(key(points[v], 0, 0, 0), std::make_pair(part[v], whole[v]));
+      if (growing[part[v]])
+        first_in_cell.emplace(key(points[v], 0, 0, 0), std::make_pair(part[v], whole[v]));
   for (const auto& t : cropped)
     for (const int v : t)
-      for (int dx = -1; dx <= 1; ++dx)
+      for (int dx = -1; dx <= 1 && growing[part[v]]; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dz = -1; dz <= 1; ++dz) {
             const auto it = first_in_cell.find(key(points[v], dx, dy, dz));

@@ -79,7 +79,8 @@ struct GivenMesh {
 /// does not use, and its boundary vertices), the points within a few mesh edges of them and
 /// the triangles on those, when that is under 70 % of the cloud; the rest comes back as given.
 /// The cost then follows what is new, not the whole cloud: 1 % new points on a 1M-point mesh
-/// cost 3 % of a full run (docs/partitioned.md). A `search` given is asked for every point.
+/// cost about 5 % of a full run (docs/partitioned.md). A `search` given is asked for every
+/// point.
 Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
                       const Parameters& params, const EngineCallbacks& callbacks = {},

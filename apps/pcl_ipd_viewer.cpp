@@ -24,6 +24,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -92,8 +93,8 @@ void grow(const typename pcl::PointCloud<PointT>::ConstPtr& cloud, const Options
   pcl::ImprovedIPD<PointT> ipd;
   ipd.setParameters(o.params);
   ipd.setInputCloud(cloud);
-  Recorder recorder(out.rec, o.max_candidates);
-  ipd.setGrowthObserver(&recorder);
+  const auto recorder = std::make_shared<Recorder>(out.rec, o.max_candidates);
+  ipd.setGrowthObserver(recorder);
   const auto start = std::chrono::steady_clock::now();
   ipd.reconstruct(out.polygons);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -79,3 +79,7 @@ endif()
 if(TARGET pcl_ipd_reconstruct)
   add_subdirectory(fuzz)
 endif()
+
+# MSVC defines no M_PI unless asked: the public headers must not use it.
+add_test(NAME public_headers_need_no_M_PI
+  COMMAND sh -c "! grep -rn 'M_PI' '${PROJECT_SOURCE_DIR}/include'")

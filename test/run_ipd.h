@@ -37,7 +37,7 @@ template <typename PointT> Points toPoints(const pcl::PointCloud<PointT>& cloud)
 
 struct IpdRun {
   Triangles triangles;
-  std::vector<int> states;
+  std::vector<pcl_ipd::PointState> states;
   std::vector<int> parts;
   std::vector<pcl::Indices> loops;
   pcl_ipd::Result summary;
@@ -49,8 +49,8 @@ IpdRun reconstruct(const typename pcl::PointCloud<PointT>::Ptr& cloud,
   ipd.setInputCloud(cloud);
   std::vector<pcl::Vertices> polygons;
   ipd.reconstruct(polygons);
-  return {toTriangles(polygons), ipd.getPointStates(), ipd.getPartIDs(), ipd.getBoundaryLoops(),
-          ipd.getRunSummary()};
+  return {toTriangles(polygons), ipd.getPointStateValues(), ipd.getPartIDs(),
+          ipd.getBoundaryLoops(), ipd.getRunSummary()};
 }
 
 inline IpdRun reconstruct(const Points& pts, const pcl_ipd::Parameters& params = {}) {

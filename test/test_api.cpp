@@ -6,10 +6,14 @@
 #include <support/shapes.h>
 
 #include <gtest/gtest.h>
+
 #include <pcl/common/io.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/surface/gp3.h>
 
 #include <algorithm>
+#include <cmath>
+#include <memory>
 #include <set>
 
 namespace pcl_ipd_test {
@@ -108,7 +112,7 @@ TEST(Api, StatesPartsAndLoopsDescribeTheMesh) {
   ASSERT_EQ(r.states.size(), cloud->size());
   ASSERT_EQ(r.parts.size(), cloud->size());
   for (int p = 0; p < static_cast<int>(cloud->size()); ++p) {
-    const auto st = static_cast<PointState>(r.states[p]);
+    const PointState st = r.states[p];
     EXPECT_EQ(used.count(p) == 1, st == PointState::Fixed || st == PointState::Boundary) << p;
     EXPECT_EQ(used.count(p) == 1, r.parts[p] >= 0) << p;
   }
@@ -117,7 +121,7 @@ TEST(Api, StatesPartsAndLoopsDescribeTheMesh) {
   std::size_t loop_vertices = 0;
   for (const auto& loop : r.loops) {
     loop_vertices += loop.size();
-    for (auto v : loop) EXPECT_EQ(static_cast<PointState>(r.states[v]), PointState::Boundary);
+    for (auto v : loop) EXPECT_EQ(r.states[v], PointState::Boundary);
   }
   EXPECT_EQ(loop_vertices, m.boundary_edges); // loops are simple: one edge per vertex
   EXPECT_EQ(m.boundary_loops, 2u) << m.summary();
@@ -143,7 +147,7 @@ TEST(Api, ProgressIsReportedAndCancelLeavesAConsistentPartialMesh) {
   const MeshReport m = checkMesh(s.points, r.triangles);
   EXPECT_TRUE(m.isCleanManifold()) << m.summary();
   bool front = false;
-  for (int st : r.states) front = front || static_cast<PointState>(st) == PointState::Front;
+  for (const PointState st : r.states) front = front || st == PointState::Front;
   EXPECT_TRUE(front);
 
   EXPECT_TRUE(stages.count("preparation"));
@@ -161,7 +165,7 @@ TEST(Api, ProgressIsReportedAndCancelLeavesAConsistentPartialMesh) {
     EXPECT_TRUE(ipd.wasCancelled()) << pass;
     EXPECT_TRUE(in_preparation.triangles.empty()) << pass;
     std::size_t free = 0;
-    for (int st : in_preparation.states) free += static_cast<PointState>(st) == PointState::Free;
+    for (const PointState st : in_preparation.states) free += st == PointState::Free;
     EXPECT_EQ(free, s.points.size()) << pass; // every point usable, none used
   }
 }
@@ -188,6 +192,50 @@ struct Recorder : pcl_ipd::GrowthObserver {
   void componentDone(int) override { ++done; }
 };
 
+// The observer is kept alive by the class as long as it holds it.
+TEST(Api, ObserverLivesAsLongAsTheClassHoldsIt) {
+  const Sample s = sphere(2000, 3);
+  pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+  std::weak_ptr<Recorder> watch;
+  {
+    const auto mine = std::make_shared<Recorder>();
+    watch = mine;
+    ipd.setGrowthObserver(mine);
+  }
+  const IpdRun r = reconstruct<pcl::PointXYZ>(toCloud(s.points), ipd);
+  ASSERT_FALSE(watch.expired());
+  EXPECT_EQ(watch.lock()->triangles - watch.lock()->removed_count, r.triangles.size());
+  ipd.setGrowthObserver(nullptr);
+  EXPECT_TRUE(watch.expired());
+}
+
+// getPointStates() speaks GP3's numbers, so GP3 code reads it right; getPointStateValues()
+// gives the same states typed.
+TEST(Api, PointStatesUseGP3Numbers) {
+  using IPD = pcl::ImprovedIPD<pcl::PointXYZ>;
+  using GP3 = pcl::GreedyProjectionTriangulation<pcl::PointNormal>;
+  constexpr auto same = [](int ours, int theirs) { return ours == theirs; };
+  static_assert(same(IPD::NONE, GP3::NONE) && same(IPD::FREE, GP3::FREE) &&
+                    same(IPD::FRINGE, GP3::FRINGE) && same(IPD::BOUNDARY, GP3::BOUNDARY) &&
+                    same(IPD::COMPLETED, GP3::COMPLETED),
+                "GP3Type numbers");
+  Sample s = planeWithHole(3000, 2);
+  s.points.push_back(Eigen::Vector3d::Constant(NAN));
+  IPD ipd;
+  const IpdRun r = reconstruct<pcl::PointXYZ>(toCloud(s.points), ipd);
+  const std::vector<int> gp3 = ipd.getPointStates();
+  ASSERT_EQ(gp3.size(), s.points.size());
+  std::set<int> seen;
+  for (std::size_t p = 0; p < gp3.size(); ++p) {
+    EXPECT_EQ(gp3[p], IPD::toGP3Type(r.states[p]));
+    seen.insert(gp3[p]);
+  }
+  EXPECT_EQ(gp3.back(), GP3::NONE);
+  EXPECT_TRUE(seen.count(GP3::COMPLETED) && seen.count(GP3::BOUNDARY)) << seen.size();
+  EXPECT_EQ(IPD::toGP3Type(IPD::PointState::Front), GP3::FRINGE);
+  EXPECT_EQ(IPD::toGP3Type(IPD::PointState::Free), GP3::FREE);
+}
+
 TEST(Api, ObserverSeesEveryTriangleInCloudIndices) {
   const Sample s = twoSpheres(3000, 4);
   auto cloud = toCloud(s.points);
@@ -195,8 +243,9 @@ TEST(Api, ObserverSeesEveryTriangleInCloudIndices) {
   pcl::IndicesPtr subset(new pcl::Indices);
   for (int p = 0; p < static_cast<int>(cloud->size()); p += 2) subset->push_back(p);
   pcl::ImprovedIPD<pcl::PointXYZ> ipd;
-  Recorder rec;
-  ipd.setGrowthObserver(&rec);
+  const auto shared = std::make_shared<Recorder>();
+  const Recorder& rec = *shared;
+  ipd.setGrowthObserver(shared);
   ipd.setIndices(subset);
   const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
   EXPECT_EQ(rec.triangles - rec.removed_count, r.triangles.size());

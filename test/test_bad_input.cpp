@@ -72,7 +72,7 @@ TEST(BadInput, NonFinitePointsAreSkipped) {
   ASSERT_FALSE(r.triangles.empty());
   for (const auto& t : r.triangles)
     for (int v : t) EXPECT_EQ(bad.count(v), 0u);
-  for (int p : bad) EXPECT_EQ(r.states[p], static_cast<int>(pcl_ipd::PointState::None));
+  for (int p : bad) EXPECT_EQ(r.states[p], pcl_ipd::PointState::None);
   Points finite = s.points;
   for (int p : bad) finite[p] = Eigen::Vector3d(1e3 + p, 0, 0); // keep indices, drop NaN
   expectClean(finite, r.triangles);

@@ -18,15 +18,27 @@
 #include <iterator>
 #include <string>
 
+#include <unistd.h>
+
 namespace pcl_ipd_test {
 namespace {
 
 namespace fs = std::filesystem;
 
+// One directory per process (test cases run in parallel, and so may two checkouts' suites),
+// removed when the process ends.
+struct ScratchDir {
+  fs::path dir = fs::temp_directory_path() / ("pcl_ipd_test_tiled_" + std::to_string(::getpid()));
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "pcl_ipd_test_tiled";
-  fs::create_directories(dir);
-  return dir / name;
+  static const ScratchDir scratch_dir;
+  fs::create_directories(scratch_dir.dir);
+  return scratch_dir.dir / name;
 }
 
 void writeBinaryPly(const Points& pts, const fs::path& path) {

@@ -9,6 +9,8 @@
 #include <pcl/surface/reconstruction.h>
 #include <pcl/Vertices.h>
 
+#include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,18 @@ public:
 
   using PointCloudIn = pcl::PointCloud<PointInT>;
   using PointCloudInConstPtr = typename PointCloudIn::ConstPtr;
+
+  /** \brief The engine's types under this class, so that callers need one namespace. */
+  using PointState = pcl_ipd::PointState;
+  using EnergyMode = pcl_ipd::EnergyMode;
+  using Parameters = pcl_ipd::Parameters;
+  using Progress = pcl_ipd::Progress;
+  using GrowthObserver = pcl_ipd::GrowthObserver;
+
+  /** \brief The numbers getPointStates() uses: pcl::GreedyProjectionTriangulation's GP3Type,
+   * so that code written for GP3 reads them right. FRINGE is a point on an active edge (only in
+   * a cancelled run), COMPLETED one whose fan is closed. */
+  enum GP3Type { NONE = -1, FREE = 0, FRINGE = 1, BOUNDARY = 2, COMPLETED = 3 };
 
   ImprovedIPD() = default;
 
@@ -126,14 +140,45 @@ public:
   }
   const std::vector<pcl::Vertices>& getInitialPolygons() const { return initial_polygons_; }
 
-  /** \brief Receives every growth event, with indices into the input cloud (may be null). */
-  void setGrowthObserver(pcl_ipd::GrowthObserver* observer) { observer_ = observer; }
+  /** \brief Receives every growth event, with indices into the input cloud; this class keeps
+   * it alive as long as it holds it. Null for none. */
+  void setGrowthObserver(std::shared_ptr<pcl_ipd::GrowthObserver> observer) {
+    observer_ = std::move(observer);
+  }
+  void setGrowthObserver(std::nullptr_t) { observer_.reset(); }
+  /** \brief As above, with an observer the caller keeps alive until the last reconstruct(). */
+  [[deprecated("pass a std::shared_ptr: the raw pointer must outlive every reconstruct()")]] void
+  setGrowthObserver(pcl_ipd::GrowthObserver* observer) {
+    observer_ = std::shared_ptr<pcl_ipd::GrowthObserver>(std::shared_ptr<void>(), observer);
+  }
 
   void reconstruct(pcl::PolygonMesh& output) override;
   void reconstruct(std::vector<pcl::Vertices>& polygons) override;
 
-  /** \brief Per input point: a pcl_ipd::PointState value as int (GP3's getPointStates style). */
-  std::vector<int> getPointStates() const { return point_states_; }
+  /** \brief Per input point: its state in GP3's numbers (GP3Type), as
+   * GreedyProjectionTriangulation::getPointStates() gives them. */
+  std::vector<int> getPointStates() const {
+    std::vector<int> gp3(point_states_.size());
+    for (std::size_t p = 0; p < gp3.size(); ++p) gp3[p] = toGP3Type(point_states_[p]);
+    return gp3;
+  }
+  /** \brief Per input point: its state, typed. */
+  const std::vector<pcl_ipd::PointState>& getPointStateValues() const { return point_states_; }
+  /** \brief The GP3Type number of a state. */
+  static int toGP3Type(pcl_ipd::PointState state) {
+    switch (state) {
+    case pcl_ipd::PointState::Free:
+      return FREE;
+    case pcl_ipd::PointState::Front:
+      return FRINGE;
+    case pcl_ipd::PointState::Boundary:
+      return BOUNDARY;
+    case pcl_ipd::PointState::Fixed:
+      return COMPLETED;
+    default:
+      return NONE;
+    }
+  }
   /** \brief Per input point: its connected component, or -1 when no triangle uses it. */
   std::vector<int> getPartIDs() const { return part_ids_; }
   /** \brief Boundary loops of the last mesh as ordered input-cloud indices. */
@@ -158,12 +203,13 @@ private:
 
   pcl_ipd::Parameters params_;
   pcl_ipd::ProgressCallback progress_;
-  pcl_ipd::GrowthObserver* observer_ = nullptr;
+  std::shared_ptr<pcl_ipd::GrowthObserver> observer_;
   std::vector<pcl::Vertices> initial_polygons_;
   bool initial_trusted_ = false;
+  bool init_failed_ = false; ///< the last run's initCompute() failed
 
   pcl::Indices usable_; ///< cloud indices of the finite points among indices_
-  std::vector<int> point_states_;
+  std::vector<pcl_ipd::PointState> point_states_;
   std::vector<int> part_ids_;
   std::vector<pcl::Indices> boundary_loops_;
   pcl_ipd::Result summary_;

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -28,10 +29,15 @@ void check(bool ok, const std::string& what) {
   if (!ok) ++failures;
 }
 
+// An observer that lives on the caller's stack, which outlives the run: held, not owned.
+std::shared_ptr<pcl_ipd::GrowthObserver> borrowed(pcl_ipd::GrowthObserver& o) {
+  return std::shared_ptr<pcl_ipd::GrowthObserver>(std::shared_ptr<void>(), &o);
+}
+
 template <typename PointT>
 double reconstruct(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
-                   pcl_ipd::GrowthObserver* observer, std::vector<pcl::Vertices>& polygons,
-                   std::size_t* loops = nullptr) {
+                   const std::shared_ptr<pcl_ipd::GrowthObserver>& observer,
+                   std::vector<pcl::Vertices>& polygons, std::size_t* loops = nullptr) {
   pcl::ImprovedIPD<PointT> ipd;
   ipd.setInputCloud(cloud);
   ipd.setGrowthObserver(observer);
@@ -69,10 +75,10 @@ void run(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
   std::size_t library_loops = 0;
   for (int r = 0; r < runs; ++r) {
     plain.push_back(reconstruct<PointT>(cloud, nullptr, polygons));
-    empty.push_back(reconstruct<PointT>(cloud, &does_nothing, polygons));
+    empty.push_back(reconstruct<PointT>(cloud, borrowed(does_nothing), polygons));
     Recording fresh;
     Recorder recorder(fresh, 16);
-    recorded.push_back(reconstruct<PointT>(cloud, &recorder, polygons, &library_loops));
+    recorded.push_back(reconstruct<PointT>(cloud, borrowed(recorder), polygons, &library_loops));
     if (r == 0)
       rec = std::move(fresh);
     else if (r == 1)

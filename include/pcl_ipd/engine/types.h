@@ -30,6 +30,9 @@ enum class PointState : std::uint8_t {
   Fixed = 4,    ///< interior: its fan of triangles is closed
 };
 
+/// pi, for defaults in radians: the POSIX macro for it is not standard C++ (MSVC hides it).
+constexpr double kPi = 3.141592653589793238462643383279502884;
+
 /// \brief Largest coordinate magnitude the engine works with: squared distances between points
 /// this far out still fit in a double. Points beyond it are skipped like non-finite ones.
 constexpr double kMaxCoordinate = 1e150;
@@ -57,7 +60,7 @@ struct Parameters {
   /// [3, kMaxKNearest].
   int k_nearest = 30;
   /// Opening angle theta of faces F2/F3, radians, in [0, pi/2) (paper: 45 degrees).
-  double theta = M_PI / 4.0;
+  double theta = kPi / 4.0;
   /// Candidate ranking.
   EnergyMode energy = EnergyMode::Literal;
   /// No triangle with a smaller angle is ever made (degeneracy guard), radians. Random and
@@ -65,18 +68,18 @@ struct Parameters {
   /// sample, about one point in a thousand lies within 0.05 spacings of another), and a point
   /// that close to another can only be meshed with angles of that order: a larger guard leaves
   /// a crack there. CGAL's advancing front makes angles down to the same order on such samples.
-  double min_triangle_angle = 0.1 * M_PI / 180.0;
+  double min_triangle_angle = 0.1 * kPi / 180.0;
   /// Largest angle between the normals of a new triangle and each mesh triangle it shares an
   /// edge with, radians, in (0, pi). pi/2 is the paper's face F1 (candidates strictly in front
   /// of the edge); a little more lets the front cross 90-degree creases (CAD parts, boxes).
-  double max_normal_deviation = 100.0 * M_PI / 180.0;
+  double max_normal_deviation = 100.0 * kPi / 180.0;
   /// Candidates that turn the surface by more than this (radians) are tried only after every
   /// smoother one has failed: E' alone would happily fold the front under a sharp corner.
-  double preferred_max_fold = 60.0 * M_PI / 180.0;
+  double preferred_max_fold = 60.0 * kPi / 180.0;
   /// Largest angle between a new triangle's normal and the (unoriented) plane fitted to the
   /// k nearest neighbours of each of its vertices, radians; only where that fit is planar.
   /// Stops the surface from folding over itself where scans overlap or noise is high.
-  double max_surface_deviation = 60.0 * M_PI / 180.0;
+  double max_surface_deviation = 60.0 * kPi / 180.0;
   /// How often boundary edges are tried again after the mesh around them has grown, in
   /// [0, kMaxRetryPasses].
   int retry_passes = 2;

@@ -21,7 +21,7 @@
 template <typename PointInT> void pcl::ImprovedIPD<PointInT>::clearOutputs() {
   usable_.clear();
   const std::size_t n = input_ ? input_->size() : 0;
-  point_states_.assign(n, static_cast<int>(pcl_ipd::PointState::None));
+  point_states_.assign(n, pcl_ipd::PointState::None);
   part_ids_.assign(n, -1);
   boundary_loops_.clear();
   summary_ = pcl_ipd::Result();
@@ -41,6 +41,11 @@ void pcl::ImprovedIPD<PointInT>::reconstruct(pcl::PolygonMesh& output) {
   output.header = input_->header;
   pcl::toPCLPointCloud2(*input_, output.cloud);
   performReconstruction(output);
+  // What PCL's base class leaves when initCompute() fails: an empty cloud, no polygons.
+  if (init_failed_) {
+    output.cloud.width = output.cloud.height = 0;
+    output.cloud.data.clear();
+  }
 }
 
 template <typename PointInT>
@@ -72,7 +77,8 @@ void pcl::ImprovedIPD<PointInT>::performReconstruction(std::vector<pcl::Vertices
 template <typename PointInT> bool pcl::ImprovedIPD<PointInT>::prepare() {
   const std::string class_name = getClassName();
   const char* name = class_name.c_str();
-  if (!initCompute()) {
+  init_failed_ = !initCompute();
+  if (init_failed_) {
     PCL_ERROR("[pcl::%s::reconstruct] Invalid input cloud or indices.\n", name);
     summary_.message = "invalid input cloud or indices";
     return false;
@@ -217,10 +223,10 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   for (std::size_t t = 0; t < result.triangles.size(); ++t) {
     auto& v = polygons[t].vertices;
     v.resize(3);
-    for (int s = 0; s < 3; ++s) v[s] = static_cast<std::uint32_t>(usable_[result.triangles[t][s]]);
+    for (int s = 0; s < 3; ++s) v[s] = static_cast<pcl::index_t>(usable_[result.triangles[t][s]]);
   }
   for (int p = 0; p < n; ++p) {
-    point_states_[usable_[p]] = static_cast<int>(result.states[p]);
+    point_states_[usable_[p]] = result.states[p];
     part_ids_[usable_[p]] = result.part_ids[p];
   }
   boundary_loops_.reserve(result.boundary_loops.size());

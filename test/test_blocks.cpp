@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <ostream>
 #include <set>
 #include <string>
@@ -29,10 +28,6 @@ pcl_ipd::Parameters blocksOf(int points) {
   pcl_ipd::Parameters p;
   p.block_points = points;
   return p;
-}
-
-int genus(const MeshReport& m) {
-  return std::accumulate(m.component_genus.begin(), m.component_genus.end(), 0);
 }
 
 struct Case {
@@ -85,7 +80,7 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
   EXPECT_TRUE(within(b.components, a.components)) << b.summary() << "\none block: " << a.summary();
   EXPECT_TRUE(within(b.boundary_loops, a.boundary_loops))
       << b.summary() << "\none block: " << a.summary();
-  EXPECT_TRUE(within(static_cast<std::size_t>(genus(b)), static_cast<std::size_t>(genus(a))))
+  EXPECT_TRUE(within(static_cast<std::size_t>(b.genus()), static_cast<std::size_t>(a.genus())))
       << b.summary() << "\none block: " << a.summary();
   EXPECT_GE(b.vertices_used + b.vertices_used / 1000 + 2, a.vertices_used);
   // Blocks facing the wrong way would still be a clean manifold: they must face out as one

@@ -101,10 +101,7 @@ TEST_P(Resume, AddedScanKeepsTheMeshAndGetsTheTopologyOfOneRun) {
   const MeshReport rep = checkMesh(s.points, r.triangles);
   EXPECT_TRUE(rep.isCleanManifold()) << rep.summary();
   EXPECT_EQ(rep.components, whole.components) << rep.summary() << "\none run: " << whole.summary();
-  const auto genus = [](const MeshReport& m) {
-    return std::accumulate(m.component_genus.begin(), m.component_genus.end(), 0);
-  };
-  EXPECT_EQ(genus(rep), genus(whole)) << rep.summary() << "\none run: " << whole.summary();
+  EXPECT_EQ(rep.genus(), whole.genus()) << rep.summary() << "\none run: " << whole.summary();
   EXPECT_LE(rep.boundary_loops, whole.boundary_loops + 1)
       << rep.summary() << "\none run: " << whole.summary();
   EXPECT_GE(rep.vertices_used, s.points.size() * 99 / 100);
@@ -116,7 +113,7 @@ TEST_P(Resume, AddedScanKeepsTheMeshAndGetsTheTopologyOfOneRun) {
   const MeshReport trusted = checkMesh(s.points, again.triangles);
   EXPECT_TRUE(trusted.isCleanManifold()) << trusted.summary();
   EXPECT_EQ(trusted.components, rep.components) << trusted.summary();
-  EXPECT_EQ(genus(trusted), genus(rep)) << trusted.summary();
+  EXPECT_EQ(trusted.genus(), rep.genus()) << trusted.summary();
   EXPECT_LE(trusted.boundary_loops, whole.boundary_loops + 1) << trusted.summary();
   EXPECT_EQ(again.boundary_loops.size(), trusted.boundary_loops);
   EXPECT_EQ(static_cast<std::size_t>(again.components), trusted.components);

@@ -12,7 +12,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -41,17 +40,6 @@ fs::path scratch(const std::string& name) {
   return scratch_dir.dir / name;
 }
 
-void writeBinaryPly(const Points& pts, const fs::path& path) {
-  std::ofstream out(path, std::ios::binary);
-  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << pts.size()
-      << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-  for (const auto& p : pts) {
-    const float f[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                        static_cast<float>(p.z())};
-    out.write(reinterpret_cast<const char*>(f), sizeof f);
-  }
-}
-
 std::string bytesOf(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -74,12 +62,6 @@ Tiled runTiled(const fs::path& in, std::uint64_t tile_points, const std::string&
   EXPECT_TRUE(readPLY(out, t.pts, t.tris)) << out;
   t.mesh = checkMesh(t.pts, t.tris);
   return t;
-}
-
-long genusOf(const MeshReport& r) {
-  long g = 0;
-  for (const int c : r.component_genus) g += c;
-  return g;
 }
 
 struct Case {
@@ -111,7 +93,7 @@ TEST_P(TiledShapes, CleanManifoldWithinTheBudget) {
   for (const std::uint64_t seed : {1, 2}) {
     const Sample s = sampleOf(c, seed);
     const fs::path in = scratch(c.shape + ".ply");
-    writeBinaryPly(s.points, in);
+    ASSERT_TRUE(writeBinaryPLY(in, s.points));
     const Tiled t = runTiled(in, c.tile_points, c.shape + "_out.ply");
     EXPECT_GE(t.report.tiles.size(), 3u);
     EXPECT_LE(t.report.max_loaded, t.report.budget_points);
@@ -137,13 +119,13 @@ TEST(Tiled, SeamsKeepTheTopologyOfOneRun) {
         Case{"genus2", Sampling::BlueNoise, 40000, 8000}}) {
     const Sample s = sampleOf(c, 3);
     const fs::path in = scratch(c.shape + "_seams.ply");
-    writeBinaryPly(s.points, in);
+    ASSERT_TRUE(writeBinaryPLY(in, s.points));
     const Tiled t = runTiled(in, c.tile_points, c.shape + "_seams_out.ply");
     const pcl_ipd::Result one = pcl_ipd::reconstructPoints(t.pts, {}, {});
     const MeshReport whole = checkMesh(t.pts, one.triangles, false);
     EXPECT_EQ(t.mesh.components, whole.components) << c.shape;
-    EXPECT_EQ(genusOf(t.mesh), genusOf(whole)) << c.shape;
-    EXPECT_EQ(genusOf(t.mesh), s.genus) << c.shape;
+    EXPECT_EQ(t.mesh.genus(), whole.genus()) << c.shape;
+    EXPECT_EQ(t.mesh.genus(), s.genus) << c.shape;
     EXPECT_LE(t.mesh.boundary_loops, whole.boundary_loops + 1) << c.shape;
   }
 }
@@ -163,7 +145,7 @@ TEST(Tiled, LidarSweepIsCleanInAnyNumberOfTiles) {
 TEST(Tiled, SameFileOnEveryRun) {
   const Sample s = torus(20000, 5, 1.0, 0.4, Sampling::Random);
   const fs::path in = scratch("det.ply");
-  writeBinaryPly(s.points, in);
+  ASSERT_TRUE(writeBinaryPLY(in, s.points));
   pcl_ipd_cli::TiledSettings settings;
   settings.tile_points = 5000;
   pcl_ipd_cli::TiledReport a, b;
@@ -176,7 +158,7 @@ TEST(Tiled, SameFileOnEveryRun) {
 TEST(Tiled, CancelWritesACleanPartialMesh) {
   const Sample s = sphere(30000, 6, 1.0, Eigen::Vector3d::Zero(), Sampling::Random);
   const fs::path in = scratch("cancel.ply");
-  writeBinaryPly(s.points, in);
+  ASSERT_TRUE(writeBinaryPLY(in, s.points));
   pcl_ipd_cli::TiledSettings settings;
   settings.tile_points = 6000;
   int calls = 0;
@@ -206,11 +188,11 @@ TEST(Tiled, BadInputLeavesNoOutput) {
   EXPECT_NE(pcl_ipd_cli::reconstructTiled(ascii, out, settings, r).find("binary"),
             std::string::npos);
   const fs::path few = scratch("few.ply");
-  writeBinaryPly({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)}, few);
+  ASSERT_TRUE(writeBinaryPLY(few, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)}));
   EXPECT_NE(pcl_ipd_cli::reconstructTiled(few, out, settings, r).find("three"), std::string::npos);
   const Sample s = sphere(5000, 1);
   const fs::path in = scratch("small_limit.ply");
-  writeBinaryPly(s.points, in);
+  ASSERT_TRUE(writeBinaryPLY(in, s.points));
   settings.max_memory = 50 << 20;
   EXPECT_NE(pcl_ipd_cli::reconstructTiled(in, out, settings, r).find("too small"),
             std::string::npos);
@@ -225,7 +207,7 @@ TEST(Tiled, NonFinitePointsAreVerticesOfNoTriangle) {
   Sample s = sphere(20000, 7, 1.0, Eigen::Vector3d::Zero(), Sampling::Random);
   for (std::size_t i = 0; i < s.points.size(); i += 97) s.points[i].x() = NAN;
   const fs::path in = scratch("nan.ply");
-  writeBinaryPly(s.points, in);
+  ASSERT_TRUE(writeBinaryPLY(in, s.points));
   const Tiled t = runTiled(in, 5000, "nan_out.ply");
   EXPECT_EQ(t.report.usable, s.points.size() - (s.points.size() + 96) / 97);
   for (const auto& tri : t.tris)

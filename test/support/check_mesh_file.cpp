@@ -35,18 +35,7 @@ int writeSample(int argc, char** argv) {
     std::fprintf(stderr, "unknown shape '%s' (sphere, torus, cube)\n", shape.c_str());
     return 2;
   }
-  std::FILE* out = std::fopen(argv[5], "wb");
-  if (!out) return 2;
-  std::fprintf(out,
-               "ply\nformat binary_little_endian 1.0\nelement vertex %zu\nproperty float x\n"
-               "property float y\nproperty float z\nend_header\n",
-               s.points.size());
-  for (const auto& p : s.points) {
-    const float f[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                        static_cast<float>(p.z())};
-    std::fwrite(f, sizeof f, 1, out);
-  }
-  return std::fclose(out) == 0 ? 0 : 2;
+  return writeBinaryPLY(argv[5], s.points) ? 0 : 2;
 }
 
 } // namespace
@@ -73,11 +62,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const MeshReport r = checkMesh(pts, tris, intersections);
-  long genus = 0;
-  for (const int g : r.component_genus) genus += g;
-  std::printf("points=%zu triangles=%zu used=%zu components=%zu loops=%zu genus=%ld clean=%d "
+  std::printf("points=%zu triangles=%zu used=%zu components=%zu loops=%zu genus=%d clean=%d "
               "intersecting=%zu",
-              pts.size(), r.triangles, r.vertices_used, r.components, r.boundary_loops, genus,
+              pts.size(), r.triangles, r.vertices_used, r.components, r.boundary_loops, r.genus(),
               r.isCleanManifold() ? 1 : 0, r.self_intersecting_pairs);
   std::printf(" %s\n", r.summary().c_str());
   return r.isCleanManifold() ? 0 : 1;

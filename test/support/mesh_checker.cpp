@@ -318,6 +318,12 @@ bool MeshReport::isCleanManifold() const {
          self_intersecting_pairs == 0;
 }
 
+int MeshReport::genus() const {
+  int g = 0;
+  for (const int c : component_genus) g += c;
+  return g;
+}
+
 std::string MeshReport::summary() const {
   std::ostringstream s;
   s << "V=" << vertices_used << " F=" << triangles << " components=" << components

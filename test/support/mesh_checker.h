@@ -53,6 +53,7 @@ struct MeshReport {
   double share_below_10deg = 0.0; // fraction of those triangles whose smallest angle is < 10 deg
 
   bool isCleanManifold() const;
+  int genus() const; // handles summed over the components
   std::string summary() const;
 };
 

@@ -299,6 +299,18 @@ bool readOFF(const std::string& path, Points& pts, Triangles& tris) {
   }
 }
 
+bool writeBinaryPLY(const std::string& path, const Points& pts) {
+  std::ofstream out(path, std::ios::binary);
+  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << pts.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (const auto& p : pts) {
+    const float f[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                        static_cast<float>(p.z())};
+    out.write(reinterpret_cast<const char*>(f), sizeof f);
+  }
+  return static_cast<bool>(out.flush());
+}
+
 bool readPLY(const std::string& path, Points& pts, Triangles& tris) {
   pts.clear(), tris.clear();
   try {

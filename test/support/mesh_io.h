@@ -30,4 +30,8 @@ bool readOFF(const std::string& path, Points& pts, Triangles& tris);
 // element needs a list property "vertex_indices" or "vertex_index". Other elements are skipped.
 bool readPLY(const std::string& path, Points& pts, Triangles& tris);
 
+// Points as a binary little-endian PLY of float x, y, z (the layout scanners and the tiled CLI
+// read in pieces); false when the file cannot be written.
+bool writeBinaryPLY(const std::string& path, const Points& pts);
+
 } // namespace pcl_ipd_test

@@ -2,6 +2,7 @@
 
 #include <pcl_ipd/engine/triangulate.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +40,28 @@ double parseDouble(const std::string& option, const std::string& text) {
   if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value))
     throw UsageError{option + " expects a number, got '" + text + "'"};
   return value;
+}
+
+std::uint64_t parseByteSize(const std::string& option, const std::string& text) {
+  std::string digits = text;
+  std::uint64_t unit = 1;
+  if (!digits.empty()) {
+    const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(digits.back())));
+    const int shift = c == 'K' ? 10 : c == 'M' ? 20 : c == 'G' ? 30 : c == 'T' ? 40 : 0;
+    if (shift) {
+      unit = std::uint64_t{1} << shift;
+      digits.pop_back();
+    }
+  }
+  const UsageError bad{option + " expects a size such as 2G or 512M, got '" + text + "'"};
+  double v = 0;
+  try {
+    v = parseDouble(option, digits);
+  } catch (const UsageError&) {
+    throw bad;
+  }
+  if (!(v * static_cast<double>(unit) >= 1) || v * static_cast<double>(unit) > 1e18) throw bad;
+  return static_cast<std::uint64_t>(v * static_cast<double>(unit));
 }
 
 Eigen::Vector3d parseVector(const std::string& option, const std::string& text) {

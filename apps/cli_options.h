@@ -4,6 +4,7 @@
 
 #include <pcl_ipd/engine/types.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -23,6 +24,9 @@ int parseInt(const std::string& option, const std::string& text);
 double parseDouble(const std::string& option, const std::string& text);
 /// "x,y,z", not the zero vector.
 Eigen::Vector3d parseVector(const std::string& option, const std::string& text);
+/// "2G", "512M", "100k" or a plain byte count (K, M, G, T are powers of 1024).
+/// Throws UsageError naming `option`.
+std::uint64_t parseByteSize(const std::string& option, const std::string& text);
 /// Degrees in the given range (open or closed at each end), returned in radians.
 double parseDegrees(const std::string& option, const std::string& text, double lo, bool lo_open,
                     double hi, bool hi_open);

@@ -10,7 +10,6 @@
 // one bit a point for the vertices used).
 #include "tiled_reconstruct.h"
 
-#include "cli_options.h"
 #include "cli_support.h"
 #include "cloud_reader.h"
 
@@ -21,7 +20,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -314,28 +312,6 @@ bool splitAtCut(const std::vector<std::array<int, 3>>& tris, const std::vector<d
 }
 
 } // namespace
-
-std::uint64_t parseByteSize(const std::string& option, const std::string& text) {
-  std::string digits = text;
-  std::uint64_t unit = 1;
-  if (!digits.empty()) {
-    const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(digits.back())));
-    const int shift = c == 'K' ? 10 : c == 'M' ? 20 : c == 'G' ? 30 : c == 'T' ? 40 : 0;
-    if (shift) {
-      unit = std::uint64_t{1} << shift;
-      digits.pop_back();
-    }
-  }
-  const UsageError bad{option + " expects a size such as 2G or 512M, got '" + text + "'"};
-  double v = 0;
-  try {
-    v = parseDouble(option, digits);
-  } catch (const UsageError&) {
-    throw bad;
-  }
-  if (!(v * static_cast<double>(unit) >= 1) || v * static_cast<double>(unit) > 1e18) throw bad;
-  return static_cast<std::uint64_t>(v * static_cast<double>(unit));
-}
 
 std::string reconstructTiled(const std::string& input, const std::string& output,
                              const TiledSettings& settings, TiledReport& report) {

@@ -59,8 +59,4 @@ constexpr std::uint64_t kTiledBytesPerPoint = 1000;
 std::string reconstructTiled(const std::string& input, const std::string& output,
                              const TiledSettings& settings, TiledReport& report);
 
-/// \brief "2G", "512M", "100k" or a plain byte count (K, M, G, T are powers of 1024).
-/// Throws UsageError (cli_options.h) naming `option`.
-std::uint64_t parseByteSize(const std::string& option, const std::string& text);
-
 } // namespace pcl_ipd_cli

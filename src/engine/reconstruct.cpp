@@ -68,8 +68,8 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
 // result brought back to the whole cloud: the given triangles all, first, then the new ones.
 Result runCropped(const std::vector<Eigen::Vector3d>& points,
                   const std::vector<Eigen::Vector3d>& normals, const GivenMesh& given,
-                  const detail::ResumeCrop& crop, const Parameters& params,
-                  const EngineCallbacks& callbacks) {
+                  const detail::ResumeCrop& crop, const std::vector<char>& closed,
+                  const Parameters& params, const EngineCallbacks& callbacks) {
   const std::size_t n = points.size();
   std::vector<int> local(n, -1);
   for (std::size_t i = 0; i < crop.points.size(); ++i) local[crop.points[i]] = static_cast<int>(i);
@@ -104,7 +104,7 @@ Result runCropped(const std::vector<Eigen::Vector3d>& points,
       r.triangles.push_back({crop.points[tri[0]], crop.points[tri[1]], crop.points[tri[2]]});
     }
     for (std::size_t p = 0; p < n; ++p)
-      if (crop.closed[p]) r.states[p] = PointState::Fixed;
+      if (closed[p]) r.states[p] = PointState::Fixed;
   }
   for (std::size_t i = 0; i < crop.points.size() && c.states.size() == crop.points.size(); ++i)
     if (!cut_off[i]) r.states[crop.points[i]] = c.states[i];
@@ -157,13 +157,16 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
   const bool finished_valid = std::all_of(given.finished.begin(), given.finished.end(), [n](int v) {
     return v >= 0 && static_cast<std::size_t>(v) < n;
   });
+  // Which points the mesh closes round: for the crop, and for the engine's own search.
+  const std::vector<char> closed =
+      mesh.empty() || search ? std::vector<char>() : detail::closedRound(n, mesh);
   if (may_crop && given.trusted && finished_valid && !search && !callbacks.observer &&
       !mesh.empty()) {
     detail::ResumeCrop crop;
     // Enough points that k is never cut down for the crop alone.
     const std::size_t least = 4 * static_cast<std::size_t>(params.k_nearest + kExtraNeighbours + 1);
-    if (detail::cropForResume(points, mesh, least, crop))
-      return runCropped(points, normals, given, crop, params, callbacks);
+    if (detail::cropForResume(points, mesh, closed, least, crop))
+      return runCropped(points, normals, given, crop, closed, params, callbacks);
   }
   std::vector<char> pinned;
   if (!mesh.empty()) {
@@ -230,7 +233,6 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
   } else if (!in.mesh.empty()) {
     // Only the points the mesh leaves open need lists, and every kClosedSample-th other one,
     // so that the spacing is measured on any mesh (a closed one leaves none open).
-    const std::vector<char> closed = detail::closedRound(n, mesh);
     std::vector<int> queries;
     for (int i = 0, seen = 0; i < m; ++i)
       if (!closed[sel.kept[i]] || seen++ % kClosedSample == 0) queries.push_back(i);

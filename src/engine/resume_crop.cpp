@@ -50,18 +50,17 @@ std::vector<char> closedRound(std::size_t n, const std::vector<std::array<int, 3
 }
 
 bool cropForResume(const std::vector<Eigen::Vector3d>& points,
-                   const std::vector<std::array<int, 3>>& mesh, std::size_t min_points,
-                   ResumeCrop& crop) {
+                   const std::vector<std::array<int, 3>>& mesh, const std::vector<char>& closed,
+                   std::size_t min_points, ResumeCrop& crop) {
   const std::size_t n = points.size();
   crop = ResumeCrop();
   for (const auto& t : mesh)
     for (const int v : t)
       if (!usablePosition(points[v])) return false; // for the whole run to refuse
-  crop.closed = closedRound(n, mesh);
   // What can change: points the mesh does not use, and its open vertices.
   std::vector<int> active;
   for (std::size_t p = 0; p < n; ++p)
-    if (usablePosition(points[p]) && !crop.closed[p]) active.push_back(static_cast<int>(p));
+    if (usablePosition(points[p]) && !closed[p]) active.push_back(static_cast<int>(p));
   if (active.empty() || static_cast<double>(active.size()) > 0.5 * static_cast<double>(n) ||
       mesh.empty())
     return false;
@@ -130,7 +129,7 @@ bool cropForResume(const std::vector<Eigen::Vector3d>& points,
   std::vector<char> growing(static_cast<std::size_t>(parts), 0);
   for (const auto& t : cropped)
     for (const int v : t)
-      if (!crop.closed[v]) growing[part[v]] = 1;
+      if (!closed[v]) growing[part[v]] = 1;
   std::unordered_map<std::uint64_t, std::pair<int, int>> first_in_cell; // (part, whole)
   for (const auto& t : cropped)
     for (const int v : t)

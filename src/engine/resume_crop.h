@@ -22,18 +22,17 @@ struct ResumeCrop {
   std::vector<int> points;    ///< cloud indices in the crop, ascending
   std::vector<int> triangles; ///< ids of the given triangles in it, ascending
   std::vector<int> finished;  ///< crop indices of its vertices with triangles outside it
-  std::vector<char> closed;   ///< closedRound() of the whole mesh, per cloud point
 };
 
-/// The part of the cloud a resumed run can change, with the given triangles on it: every usable
-/// point the mesh does not use and every vertex it does not close round, the points within a
-/// few mesh edges of those, and the triangles with a vertex among them. Returns false when that
-/// is most of the cloud (cropping would save nothing), fewer than `min_points`, nothing at all,
-/// or cuts a component of the mesh in two, and when a mesh vertex is not usable. The mesh must
-/// be one the caller trusts: outside the crop it is not checked.
+/// The part of the cloud a resumed run can change (`closed` is closedRound() of the mesh), with the
+/// given triangles on it: every usable point the mesh does not use and every vertex it does not
+/// close round, the points within a few mesh edges of those, and the triangles with a vertex among
+/// them. Returns false when that is most of the cloud (cropping would save nothing), fewer than
+/// `min_points`, nothing at all, or cuts a component of the mesh in two, and when a mesh vertex is
+/// not usable. The mesh must be one the caller trusts: outside the crop it is not checked.
 bool cropForResume(const std::vector<Eigen::Vector3d>& points,
-                   const std::vector<std::array<int, 3>>& mesh, std::size_t min_points,
-                   ResumeCrop& crop);
+                   const std::vector<std::array<int, 3>>& mesh, const std::vector<char>& closed,
+                   std::size_t min_points, ResumeCrop& crop);
 
 } // namespace detail
 } // namespace pcl_ipd

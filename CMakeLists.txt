@@ -65,6 +65,10 @@ add_library(pcl_ipd SHARED
   src/engine/triangulate.cpp
   src/engine/resume_crop.cpp
   src/engine/reconstruct.cpp
+  src/engine/grid_chart.cpp
+  src/engine/grid_mesh.cpp
+  src/engine/grid_holes.cpp
+  src/engine/organized.cpp
   src/improved_ipd.cpp
 )
 add_library(pcl_ipd::pcl_ipd ALIAS pcl_ipd)

@@ -2,6 +2,7 @@
 
 #include <pcl_ipd/engine/triangulate.h>
 
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -64,7 +65,7 @@ std::uint64_t parseByteSize(const std::string& option, const std::string& text) 
   return static_cast<std::uint64_t>(v * static_cast<double>(unit));
 }
 
-Eigen::Vector3d parseVector(const std::string& option, const std::string& text) {
+Eigen::Vector3d parseVector(const std::string& option, const std::string& text, bool nonzero) {
   Eigen::Vector3d v;
   std::size_t start = 0;
   for (int i = 0; i < 3; ++i) {
@@ -75,7 +76,7 @@ Eigen::Vector3d parseVector(const std::string& option, const std::string& text) 
         parseDouble(option, text.substr(start, comma == std::string::npos ? comma : comma - start));
     start = comma + 1;
   }
-  if (v.isZero(0)) throw UsageError{option + " must not be the zero vector"};
+  if (nonzero && v.isZero(0)) throw UsageError{option + " must not be the zero vector"};
   return v;
 }
 
@@ -126,6 +127,34 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
     p.use_input_normals = false;
   } else if (arg == "-block") {
     p.block_points = parseInt(given, value());
+  } else if (arg == "-grid") {
+    const std::string mode = value();
+    if (mode == "auto")
+      p.grid_mode = pcl_ipd::GridMode::Auto;
+    else if (mode == "always")
+      p.grid_mode = pcl_ipd::GridMode::Always;
+    else if (mode == "never")
+      p.grid_mode = pcl_ipd::GridMode::Never;
+    else
+      throw UsageError{given + " expects 'auto', 'always' or 'never', got '" + mode + "'"};
+  } else if (arg == "-view_angle") {
+    p.min_view_angle = parseDegrees(given, value(), 0, false, 90, true);
+  } else if (arg == "-depth_jump") {
+    p.max_depth_jump = parseDouble(given, value());
+  } else if (arg == "-max_edge") {
+    // a[,b[,c]]: a + b r + c r^2
+    const std::string text = value();
+    std::array<double, 3> abc = {0, 0, 0};
+    std::size_t start = 0;
+    for (int i = 0; i < 3 && start <= text.size(); ++i) {
+      const std::size_t comma = text.find(',', start);
+      abc[i] = parseDouble(given, text.substr(start, comma == std::string::npos ? std::string::npos
+                                                                                : comma - start));
+      if (comma == std::string::npos) break;
+      if (i == 2) throw UsageError{given + " expects a[,b[,c]], got '" + text + "'"};
+      start = comma + 1;
+    }
+    p.max_edge_length = abc;
   } else {
     return false;
   }
@@ -137,7 +166,7 @@ bool parseReconstructionOption(const std::string& arg, const std::string& given,
 
 std::string reconstructionOptionsHelp() {
   const pcl_ipd::Parameters d;
-  char text[2048];
+  char text[4096];
   std::snprintf(
       text, sizeof(text),
       "  -k <int>              nearest neighbours per point, in [3, %d] (default: %d)\n"
@@ -164,13 +193,26 @@ std::string reconstructionOptionsHelp() {
       "  -block <points>       grow clouds of at least 1.5 times this many points in blocks of\n"
       "                        about this many, in parallel (OMP_NUM_THREADS), 0: one block,\n"
       "                        else >= %d\n"
-      "                        (default: %d; the mesh is the same on any number of threads)\n",
+      "                        (default: %d; the mesh is the same on any number of threads)\n"
+      "\n"
+      "Organized clouds (height > 1: RGB-D frames, range images):\n"
+      "  -grid auto|always|never\n"
+      "                        mesh on the pixel grid: when the points lie on it (auto,\n"
+      "                        else grow them), or fail if they do not (always), or grow\n"
+      "                        (never) (default: auto)\n"
+      "  -view_angle <deg>     an edge closer than this to the sensor's ray and longer than\n"
+      "                        -depth_jump crosses a depth discontinuity, in [0, 90)\n"
+      "                        (default: %g)\n"
+      "  -depth_jump <f>       depth steps up to this fraction of the range are surface,\n"
+      "                        in [0, 1] (default: %g)\n"
+      "  -max_edge a[,b[,c]]   no grid edge longer than a + b r + c r^2 (r: range),\n"
+      "                        as OrganizedFastMesh (default: no limit)\n",
       pcl_ipd::kMaxKNearest, d.k_nearest, d.theta / kDegree,
       d.energy == pcl_ipd::EnergyMode::Literal ? "literal" : "half", d.min_triangle_angle / kDegree,
       d.max_normal_deviation / kDegree, d.preferred_max_fold / kDegree,
       d.max_surface_deviation / kDegree, pcl_ipd::kMaxRetryPasses, d.retry_passes,
       pcl_ipd::kMaxHoleEdges, d.max_hole_edges, d.min_tunnel_edges, d.up.x(), d.up.y(), d.up.z(),
-      pcl_ipd::kMinBlockPoints, d.block_points);
+      pcl_ipd::kMinBlockPoints, d.block_points, d.min_view_angle / kDegree, d.max_depth_jump);
   return text;
 }
 

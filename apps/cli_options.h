@@ -22,8 +22,9 @@ struct UsageError {
 long long parseInteger(const std::string& option, const std::string& text);
 int parseInt(const std::string& option, const std::string& text);
 double parseDouble(const std::string& option, const std::string& text);
-/// "x,y,z", not the zero vector.
-Eigen::Vector3d parseVector(const std::string& option, const std::string& text);
+/// "x,y,z"; unless `nonzero` is false, not the zero vector.
+Eigen::Vector3d parseVector(const std::string& option, const std::string& text,
+                            bool nonzero = true);
 /// "2G", "512M", "100k" or a plain byte count (K, M, G, T are powers of 1024).
 /// Throws UsageError naming `option`.
 std::uint64_t parseByteSize(const std::string& option, const std::string& text);

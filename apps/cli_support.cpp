@@ -604,12 +604,13 @@ const char* formatName(FileFormat format) {
 std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud, LoadInfo* info,
                       const std::atomic<bool>* cancel) {
   const FileFormat format = formatFromPath(path);
-  if (info) *info = LoadInfo{format, 0};
+  if (info) *info = LoadInfo{format, 0, {}};
   if (format != FileFormat::PCD && format != FileFormat::PLY)
     return "'" + path + "': unsupported input format (expected .pcd or .ply)";
   std::size_t faces = 0;
-  const std::string problem = format == FileFormat::PCD ? readPCD(path, cloud, cancel)
-                                                        : readPLY(path, cloud, &faces, cancel);
+  const std::string problem = format == FileFormat::PCD
+                                  ? readPCD(path, cloud, cancel, info ? &info->viewpoint : nullptr)
+                                  : readPLY(path, cloud, &faces, cancel);
   if (!problem.empty()) return problem;
   if (info) info->faces = faces;
   const std::string layout_error = checkLayout(cloud);

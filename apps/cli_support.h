@@ -10,6 +10,8 @@
 /// savePLYFile(PolygonMesh) silently drops every field it does not know (intensity, confidence,
 /// ...), and its saveVTKFile / saveOBJFile report success even when the file cannot be opened.
 
+#include "cloud_reader.h"
+
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -35,6 +37,7 @@ const char* formatName(FileFormat format);
 struct LoadInfo {
   FileFormat format = FileFormat::Unknown;
   std::size_t faces = 0; ///< faces of a PLY mesh, which are read and discarded
+  Viewpoint viewpoint;   ///< a PCD file's VIEWPOINT (given = false for PLY or none)
 };
 
 /// \brief Reads a PCD or PLY file (a PLY mesh is read for its vertices) with all its fields.

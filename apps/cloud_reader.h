@@ -30,12 +30,21 @@
 
 namespace pcl_ipd_cli {
 
+/// \brief A PCD file's VIEWPOINT: the sensor's origin and orientation (a unit quaternion).
+struct Viewpoint {
+  double origin[3] = {0, 0, 0};
+  double orientation[4] = {1, 0, 0, 0}; ///< w, x, y, z
+  bool given = false;                   ///< the header had a VIEWPOINT line
+};
+
 /// \brief Reads a PCD file (v0.7 and older; DATA ascii, binary or binary_compressed).
 /// \param[in] cancel checked now and then; when it becomes true the read stops.
+/// \param[out] viewpoint if non-null, the header's VIEWPOINT (as PCL reads it into
+/// sensor_origin_ and sensor_orientation_).
 /// \return an empty string on success, else one line naming the file and what is wrong with it.
 /// Never throws.
 std::string readPCD(const std::string& path, pcl::PCLPointCloud2& cloud,
-                    const std::atomic<bool>* cancel = nullptr);
+                    const std::atomic<bool>* cancel = nullptr, Viewpoint* viewpoint = nullptr);
 
 /// \brief Reads the vertex element of a PLY file (ascii, binary little- or big-endian).
 /// \param[out] faces the number of "face" elements the header declares (0 if none); may be null.

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -33,6 +34,7 @@ struct Header {
   bool have_fields = false, have_width = false, have_height = false, have_points = false;
   std::uint64_t width = 0, height = 0, points = 0;
   Encoding encoding = Encoding::Ascii;
+  Viewpoint viewpoint;
 };
 
 std::vector<std::string_view> split(std::string_view line) {
@@ -140,12 +142,16 @@ std::string readHeader(Input& in, Header& h) {
     } else if (key == "POINTS") {
       if (std::string e = single(h.points, h.have_points); !e.empty()) return e;
     } else if (key == "VIEWPOINT") {
-      // Not part of a PCLPointCloud2; only checked for being well formed.
-      double v = 0;
+      // Not part of a PCLPointCloud2: handed out beside it.
+      double v[7];
       if (values != 7) return "VIEWPOINT needs 7 values" + where;
       for (std::size_t i = 1; i < tokens.size(); ++i)
-        if (!parseValue(tokens[i], Field::FLOAT64, reinterpret_cast<std::uint8_t*>(&v)))
+        if (!parseValue(tokens[i], Field::FLOAT64, reinterpret_cast<std::uint8_t*>(&v[i - 1])) ||
+            !std::isfinite(v[i - 1]))
           return "VIEWPOINT value '" + printable(tokens[i]) + "' is not a number" + where;
+      std::copy(v, v + 3, h.viewpoint.origin);
+      std::copy(v + 3, v + 7, h.viewpoint.orientation);
+      h.viewpoint.given = true;
     } else if (key == "DATA") {
       const std::string_view kind = values == 1 ? tokens[1] : std::string_view();
       if (kind == "ascii")
@@ -369,10 +375,11 @@ std::string readAscii(Input& in, pcl::PCLPointCloud2& cloud, std::uint64_t n, st
 }
 
 std::string read(const std::string& path, pcl::PCLPointCloud2& cloud,
-                 const std::atomic<bool>* cancel) {
+                 const std::atomic<bool>* cancel, Viewpoint* viewpoint) {
   Input in;
   Header h;
   if (std::string e = openWithHeader(path, in, h, readHeader); !e.empty()) return e;
+  if (viewpoint) *viewpoint = h.viewpoint;
   if (std::string e = layout(h, cloud); !e.empty()) return problem(path, e);
   if (cancelled(cancel)) return interrupted(path);
   std::uint64_t bytes = 0;
@@ -431,11 +438,12 @@ std::string openPCDRecords(const std::string& path, PointRecords& records) {
 }
 
 std::string readPCD(const std::string& path, pcl::PCLPointCloud2& cloud,
-                    const std::atomic<bool>* cancel) {
+                    const std::atomic<bool>* cancel, Viewpoint* viewpoint) {
   cloud = pcl::PCLPointCloud2();
+  if (viewpoint) *viewpoint = Viewpoint();
   std::string result;
   try {
-    result = read(path, cloud, cancel);
+    result = read(path, cloud, cancel, viewpoint);
   } catch (const std::bad_alloc&) {
     result = problem(path, "not enough memory to read it");
   } catch (const std::exception& e) {

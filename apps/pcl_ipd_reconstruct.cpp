@@ -5,6 +5,7 @@
 #include "cli_support.h"
 #include "tiled_reconstruct.h"
 
+#include <pcl_ipd/engine/organized.h>
 #include <pcl_ipd/engine/reconstruct.h>
 
 #include <pcl/console/print.h>
@@ -89,6 +90,8 @@ struct Options {
   int slices = 0;               ///< > 1: the input cut into this many slices, meshed in turn
   bool compare = false;         ///< time a full run on the same points after every step too
   std::uint64_t max_memory = 0; ///< > 0: mesh in tiles within this many bytes
+  bool has_viewpoint = false;   ///< -viewpoint: the sensor's origin, overriding the file's
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   bool ascii = false;
   bool json = false;
   bool quiet = false;
@@ -100,12 +103,15 @@ void printUsage(std::FILE* out, const char* program) {
       out,
       "Usage: %s input.{pcd,ply} output.{ply,obj,vtk} [options]\n"
       "\n"
-      "Triangulates an unorganized point cloud by improved IPD region growing. The mesh\n"
-      "keeps every point and field of the input cloud; its faces index those points.\n"
-      "A PLY mesh is read for its vertices only.\n"
+      "Triangulates an unorganized point cloud by improved IPD region growing, or an\n"
+      "organized one (an RGB-D frame or range image in a PCD file) on its pixel grid.\n"
+      "The mesh keeps every point and field of the input cloud; its faces index those\n"
+      "points. A PLY mesh is read for its vertices only.\n"
       "\n"
       "Options:\n"
       "%s"
+      "  -viewpoint x,y,z      the sensor's origin (default: the PCD's VIEWPOINT, else\n"
+      "                        0,0,0); organized clouds are seen from it\n"
       "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
       " VTK binary)\n"
       "  -json                 print the report as one JSON object on stdout\n"
@@ -170,6 +176,9 @@ Options parseArguments(int argc, char** argv) {
       if (o.slices < 2 || o.slices > 1000) throw UsageError{"-slices must be in [2, 1000]"};
     } else if (arg == "-compare") {
       o.compare = true;
+    } else if (arg == "-viewpoint") {
+      o.viewpoint = pcl_ipd_cli::parseVector(arg, value(), false);
+      o.has_viewpoint = true;
     } else if (arg == "-max_memory" || arg == "--max-memory") {
       o.max_memory = pcl_ipd_cli::parseByteSize(arg, value());
     } else if (arg.size() > 1 && arg[0] == '-') {
@@ -283,16 +292,11 @@ struct Outcome {
 // The engine itself, not pcl::ImprovedIPD<PointT>: PCL's point types hold floats, and a cloud
 // stored in doubles (georeferenced LiDAR at UTM offsets) must be meshed on the coordinates that
 // are written back, or the written mesh is not the one that was checked.
-Outcome reconstruct(const std::vector<Eigen::Vector3d>& points,
-                    const std::vector<Eigen::Vector3d>& normals, const pcl_ipd::Parameters& params,
-                    ProgressBar& bar, const pcl_ipd::GivenMesh& given = {}) {
-  pcl_ipd::EngineCallbacks callbacks;
-  callbacks.progress = [&bar](const pcl_ipd::Progress& p) { return bar.update(p); };
+// The PCL outputs of a run, with the counts the report needs.
+Outcome collect(pcl_ipd::Result result) {
+  for (const auto& w : result.warnings) print_warn("Warning: %s\n", w.c_str());
   Outcome out;
-  out.summary = pcl_ipd::resumeFromMesh(points, normals, given, params, callbacks);
-  bar.finish();
-  for (const auto& w : out.summary.warnings) print_warn("Warning: %s\n", w.c_str());
-
+  out.summary = std::move(result);
   auto& s = out.summary;
   out.polygons.resize(s.triangles.size());
   for (std::size_t t = 0; t < s.triangles.size(); ++t)
@@ -312,6 +316,45 @@ Outcome reconstruct(const std::vector<Eigen::Vector3d>& points,
   s.part_ids = {};
   s.boundary_loops = {};
   return out;
+}
+
+pcl_ipd::EngineCallbacks barCallbacks(ProgressBar& bar) {
+  pcl_ipd::EngineCallbacks callbacks;
+  callbacks.progress = [&bar](const pcl_ipd::Progress& p) { return bar.update(p); };
+  return callbacks;
+}
+
+Outcome reconstruct(const std::vector<Eigen::Vector3d>& points,
+                    const std::vector<Eigen::Vector3d>& normals, const pcl_ipd::Parameters& params,
+                    ProgressBar& bar, const pcl_ipd::GivenMesh& given = {}) {
+  pcl_ipd::Result result =
+      pcl_ipd::resumeFromMesh(points, normals, given, params, barCallbacks(bar));
+  bar.finish();
+  return collect(std::move(result));
+}
+
+// An organized cloud on its pixel grid, seen from `pose`. `grown` is set when it is not an image
+// seen from there and the parameters allow growing it instead (nothing is made then).
+Outcome reconstructGrid(const std::vector<Eigen::Vector3d>& points, int width, int height,
+                        const pcl_ipd_cli::Viewpoint& pose, const pcl_ipd::Parameters& params,
+                        ProgressBar& bar, bool& grown) {
+  pcl_ipd::GridInput grid;
+  grid.width = width;
+  grid.height = height;
+  grid.points = points;
+  grid.sensor_origin = Eigen::Vector3d(pose.origin[0], pose.origin[1], pose.origin[2]);
+  grid.sensor_orientation = Eigen::Quaterniond(pose.orientation[0], pose.orientation[1],
+                                               pose.orientation[2], pose.orientation[3]);
+  pcl_ipd::Result result = pcl_ipd::triangulateGrid(grid, params, barCallbacks(bar));
+  grown =
+      result.projection.empty() && !result.cancelled && params.grid_mode == pcl_ipd::GridMode::Auto;
+  if (grown) {
+    print_warn("Warning: meshing by region growing, not on the pixel grid: %s\n",
+               result.message.c_str());
+    return {};
+  }
+  bar.finish();
+  return collect(std::move(result));
 }
 
 // --- report -----------------------------------------------------------------------------------
@@ -410,6 +453,13 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p,
             jsonNumber(p.up.z()) + "]";
   params += std::string(",\"use_input_normals\":") + (p.use_input_normals ? "true" : "false");
   params += ",\"block_points\":" + std::to_string(p.block_points);
+  params += ",\"grid\":" + jsonString(p.grid_mode == pcl_ipd::GridMode::Auto     ? "auto"
+                                      : p.grid_mode == pcl_ipd::GridMode::Always ? "always"
+                                                                                 : "never");
+  params += ",\"view_angle_deg\":" + jsonNumber(p.min_view_angle / kDegree);
+  params += ",\"depth_jump\":" + jsonNumber(p.max_depth_jump);
+  params += ",\"max_edge\":[" + jsonNumber(p.max_edge_length[0]) + "," +
+            jsonNumber(p.max_edge_length[1]) + "," + jsonNumber(p.max_edge_length[2]) + "]";
   params += "}";
 
   std::string times = "{\"load\":" + jsonNumber(r.load_seconds);
@@ -443,6 +493,11 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p,
   add("points_used_percent", jsonNumber(used_pct));
   add("components", std::to_string(o.components));
   add("blocks", std::to_string(o.summary.blocks));
+  add("method", jsonString(o.summary.method));
+  if (o.summary.method == "grid") {
+    add("projection", jsonString(o.summary.projection));
+    add("off_grid", count(o.summary.off_grid));
+  }
   add("boundary_loops", count(o.loops));
   add("duplicates", count(o.summary.duplicates));
   add("holes_filled", count(o.summary.holes_filled));
@@ -491,6 +546,11 @@ void printText(const Report& r, const Outcome& o) {
   std::printf("Triangles:       %zu\n", o.polygons.size());
   std::printf("Points used:     %zu (%.2f %% of usable)\n", o.used,
               o.usable ? 100.0 * o.used / o.usable : 0.0);
+  if (o.summary.method == "grid")
+    std::printf("Method:          grid (%s image, %zu points off the grid)\n",
+                o.summary.projection.c_str(), o.summary.off_grid);
+  else
+    std::printf("Method:          growth (k nearest neighbours)\n");
   std::printf("Components:      %d\n", o.components);
   if (o.summary.blocks > 1)
     std::printf("Blocks:          %d, grown on their own and joined\n", o.summary.blocks);
@@ -806,7 +866,14 @@ int run(const Options& o) {
                                   static_cast<int>(poly.vertices[2])});
     }
   } else {
-    outcome = reconstruct(points, normals, o.params, bar);
+    bool grow = true;
+    if (cloud.height > 1 && o.params.grid_mode != pcl_ipd::GridMode::Never) {
+      pcl_ipd_cli::Viewpoint pose = info.viewpoint;
+      if (o.has_viewpoint) std::copy(o.viewpoint.data(), o.viewpoint.data() + 3, pose.origin);
+      outcome = reconstructGrid(points, static_cast<int>(cloud.width),
+                                static_cast<int>(cloud.height), pose, o.params, bar, grow);
+    }
+    if (grow) outcome = reconstruct(points, normals, o.params, bar);
   }
   points = {};
   normals = {};

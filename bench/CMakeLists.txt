@@ -19,7 +19,8 @@ add_executable(pcl_ipd_bench
   bench_summary.cpp
   bench_csv.cpp
   bench_report.cpp
-  machine_info.cpp)
+  machine_info.cpp
+  organized_bench.cpp)
 target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_test_support pcl_features pcl_surface)
 if(TARGET pcl_ipd_cli_support)
   target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd_cli_support)
@@ -34,7 +35,7 @@ endif()
 target_link_libraries(pcl_ipd_bench PRIVATE pcl_ipd::pcl_ipd pcl_search)
 target_compile_options(pcl_ipd_bench PRIVATE ${PCL_IPD_WARNINGS})
 # The shipped data files are the default inputs.
-set_property(SOURCE bench_inputs.cpp APPEND PROPERTY
+set_property(SOURCE bench_inputs.cpp organized_bench.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS PCL_IPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # CGAL (GPL) stays optional and benchmark-only: cgal_baseline.cmake finds it and, if found, adds

@@ -12,6 +12,7 @@
 #include "bench_report.h"
 #include "bench_summary.h"
 #include "machine_info.h"
+#include "organized_bench.h"
 
 #include <cstdio>
 #include <set>
@@ -112,6 +113,9 @@ private:
 } // namespace
 
 int main(int argc, char** argv) {
+  // Organized clouds are a separate comparison, run in this process (no forks there).
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--organized") return runOrganizedBench(argc, argv);
   const Options o = parseOptions(argc, argv);
   setIpdBlockPoints(o.block_points);
   Bench bench(o);

@@ -40,6 +40,13 @@ if(OpenMP_CXX_FOUND)
   # To run the library once on one thread and compare.
   target_link_libraries(test_datasets PRIVATE OpenMP::OpenMP_CXX)
 endif()
+# Organized clouds, compared with OrganizedFastMesh on the bundled RGB-D frames.
+find_package(PCL 1.13 REQUIRED COMPONENTS surface)
+pcl_ipd_add_test(test_organized test_organized.cpp)
+target_link_libraries(test_organized PRIVATE pcl_io pcl_surface)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(test_organized PRIVATE OpenMP::OpenMP_CXX)
+endif()
 # Our PCD/PLY readers, compared with PCL's on valid files.
 if(TARGET pcl_ipd_cli_support)
   pcl_ipd_add_test(test_cloud_reader test_cloud_reader.cpp)

@@ -47,6 +47,7 @@ public:
   using Parameters = pcl_ipd::Parameters;
   using Progress = pcl_ipd::Progress;
   using GrowthObserver = pcl_ipd::GrowthObserver;
+  using GridMode = pcl_ipd::GridMode;
 
   /** \brief The numbers getPointStates() uses: pcl::GreedyProjectionTriangulation's GP3Type,
    * so that code written for GP3 reads them right. FRINGE is a point on an active edge (only in
@@ -113,6 +114,26 @@ public:
    * pcl_ipd::kMinBlockPoints). The mesh does not depend on the thread count. */
   void setBlockPoints(int points) { params_.block_points = points; }
   int getBlockPoints() const { return params_.block_points; }
+
+  /** \brief Organized clouds (height > 1: RGB-D and stereo frames, range images) are meshed on
+   * their pixel grid, in milliseconds, when their points lie where their pixels' rays from the
+   * sensor pose (sensor_origin_, sensor_orientation_) put them; else grown, with a warning
+   * (GridMode::Auto, the default). GridMode::Always makes that an error, GridMode::Never always
+   * grows. See pcl_ipd::triangulateGrid() and docs/algorithm.md §10. */
+  void setGridMode(pcl_ipd::GridMode mode) { params_.grid_mode = mode; }
+  pcl_ipd::GridMode getGridMode() const { return params_.grid_mode; }
+
+  /** \brief On the grid, no triangle edge makes a smaller angle with the sensor's ray, radians
+   * in [0, pi/2) (default 12.5 degrees): the depth-discontinuity test, as
+   * OrganizedFastMesh::setAngleTolerance(). */
+  void setMinimumViewAngle(double angle) { params_.min_view_angle = angle; }
+  double getMinimumViewAngle() const { return params_.min_view_angle; }
+
+  /** \brief On the grid, no triangle edge is longer than a + b r + c r^2, r the range of its
+   * nearer end, as OrganizedFastMesh::setMaxEdgeLength(); all 0 (default): no limit. */
+  void setMaxEdgeLength(double a, double b = 0, double c = 0) {
+    params_.max_edge_length = {a, b, c};
+  }
 
   /** \brief All parameters at once. */
   void setParameters(const pcl_ipd::Parameters& params) { params_ = params; }
@@ -199,6 +220,13 @@ private:
   /** \brief Shared body of both reconstruct() overloads; false when nothing could be done. */
   bool prepare();
   void run(std::vector<pcl::Vertices>& polygons);
+  /** \brief An organized cloud on its pixel grid; false (nothing done) when it is to be grown
+   * instead. */
+  bool runOnGrid(std::vector<pcl::Vertices>& polygons);
+  /** \brief A run's result into the PCL outputs; `to_cloud` maps its indices to the cloud's
+   * (null: they are the cloud's). */
+  void publish(pcl_ipd::Result result, const pcl::Indices* to_cloud,
+               std::vector<pcl::Vertices>& polygons);
   void clearOutputs();
 
   pcl_ipd::Parameters params_;

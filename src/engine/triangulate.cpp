@@ -8,6 +8,7 @@
 #include "engine/neighbourhood.h"
 #include "engine/spatial_order.h"
 
+#include <algorithm>
 #include <chrono>
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -87,6 +88,17 @@ std::string validateParameters(const Parameters& p) {
         << p.block_points << ")";
   else if (!p.up.allFinite() || !(p.up.stableNorm() > 0))
     why << "up axis must be a finite non-zero vector";
+  else if (p.grid_mode != GridMode::Auto && p.grid_mode != GridMode::Always &&
+           p.grid_mode != GridMode::Never)
+    why << "unknown grid mode " << static_cast<int>(p.grid_mode);
+  else if (!(p.min_view_angle >= 0 && p.min_view_angle < M_PI / 2))
+    why << "minimum view angle must be in [0, pi/2) radians (got " << p.min_view_angle << ")";
+  else if (!(p.max_depth_jump >= 0 && p.max_depth_jump <= 1))
+    why << "maximum depth jump must be in [0, 1] (a fraction of the range; got " << p.max_depth_jump
+        << ")";
+  else if (!std::all_of(p.max_edge_length.begin(), p.max_edge_length.end(),
+                        [](double c) { return c >= 0 && std::isfinite(c); }))
+    why << "maximum edge length coefficients must be finite and not negative";
   return why.str();
 }
 

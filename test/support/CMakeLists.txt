@@ -4,7 +4,8 @@
 add_library(pcl_ipd_test_support STATIC
   mesh_checker.cpp
   shapes.cpp
-  mesh_io.cpp)
+  mesh_io.cpp
+  scans.cpp)
 # Included as "support/shapes.h", as in the tests.
 target_include_directories(pcl_ipd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_include_directories(pcl_ipd_test_support SYSTEM PUBLIC ${EIGEN_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})

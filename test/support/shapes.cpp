@@ -1,5 +1,7 @@
 #include "support/shapes.h"
 
+#include "support/rng.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -24,43 +26,6 @@ constexpr std::size_t kCandidatesPerPoint = 12;
 constexpr double kThinningDensity = 0.6;
 // Scan lines: the gap between lines over the spacing of the points along one.
 constexpr double kScanAnisotropy = 3.0;
-
-class Rng {
-public:
-  explicit Rng(std::uint64_t seed) : gen_(seed) {}
-  double uniform() { return static_cast<double>(gen_() >> 11) * 0x1.0p-53; } // [0, 1)
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  double normal() { // Box-Muller
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double radius = std::sqrt(-2.0 * std::log(1.0 - uniform()));
-    const double angle = 2.0 * kPi * uniform();
-    spare_ = radius * std::sin(angle);
-    has_spare_ = true;
-    return radius * std::cos(angle);
-  }
-  // Coordinates are drawn in separate statements: the evaluation order of function arguments is
-  // unspecified (GCC and Clang differ), which would make samples depend on the compiler.
-  Vec3 inBox(const Vec3& lo, const Vec3& hi) {
-    Vec3 v;
-    for (int i = 0; i < 3; ++i) v[i] = uniform(lo[i], hi[i]);
-    return v;
-  }
-  Vec3 onUnitSphere() {
-    for (;;) {
-      Vec3 v;
-      for (int i = 0; i < 3; ++i) v[i] = normal();
-      if (v.squaredNorm() > 1e-20) return v.normalized();
-    }
-  }
-
-private:
-  std::mt19937_64 gen_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
 
 // Sparse uniform grid: open-addressing hash of cells, each holding a linked list of point indices.
 // Keys use 21 bits per axis; the wrap-around beyond that only merges far-away cells, which costs

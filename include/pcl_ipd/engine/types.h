@@ -30,6 +30,18 @@ enum class PointState : std::uint8_t {
   Fixed = 4,    ///< interior: its fan of triangles is closed
 };
 
+/// \brief When an organized cloud (an image: width x height, row-major) is meshed on its pixel
+/// grid instead of by region growing (docs/algorithm.md §10).
+enum class GridMode : std::uint8_t {
+  /// On the grid when the cloud is organized and lies on it (each point where its pixel's ray
+  /// puts it); else by growth, with a warning saying why.
+  Auto = 0,
+  /// On the grid or not at all: an organized cloud that does not lie on its grid is an error.
+  Always = 1,
+  /// Always by region growing, as an unorganized cloud.
+  Never = 2,
+};
+
 /// pi, for defaults in radians: the POSIX macro for it is not standard C++ (MSVC hides it).
 constexpr double kPi = 3.141592653589793238462643383279502884;
 
@@ -102,6 +114,21 @@ struct Parameters {
   /// the points and this number alone, so the mesh is the same whatever the thread count. 0
   /// grows the whole cloud as one block; else at least kMinBlockPoints.
   int block_points = 250000;
+
+  /// Organized clouds: on the pixel grid or by growth (see GridMode).
+  GridMode grid_mode = GridMode::Auto;
+  /// On the grid, an edge closer than this to the sensor's ray through it, radians in
+  /// [0, pi/2), runs along a depth discontinuity (from a foreground object to what lies behind
+  /// it) when it is also longer than max_depth_jump: no triangle has such an edge. This is
+  /// OrganizedFastMesh's angle tolerance, default 12.5 degrees as there.
+  double min_view_angle = 12.5 * kPi / 180.0;
+  /// Depth steps along the ray up to this fraction of the range are the surface, not a
+  /// discontinuity: noise and depth quantisation of RGB-D sensors grow with range (a Kinect's
+  /// steps are about 1 % of the range at 3 m). Scale-free; in [0, 1].
+  double max_depth_jump = 0.08;
+  /// On the grid, no triangle has an edge longer than a + b r + c r^2, r the range of its nearer
+  /// end (OrganizedFastMesh::setMaxEdgeLength); all three 0 (the default): no such limit.
+  std::array<double, 3> max_edge_length = {0.0, 0.0, 0.0};
 };
 
 /// \brief What a progress callback is told.
@@ -144,7 +171,7 @@ public:
 struct StageTimes {
   double neighbours = 0;  ///< kNN queries (filled by the caller that runs them)
   double preparation = 0; ///< cleaning lists, duplicates, spacing, normalisation
-  double growth = 0;
+  double growth = 0;      ///< also the grid's triangles, on an organized cloud
   double holes = 0;
   double output = 0; ///< loops, states, conversion back (partly filled by the caller)
 };
@@ -157,6 +184,14 @@ struct Result {
   std::vector<std::vector<int>> boundary_loops; ///< each loop ordered along the front direction
   int components = 0;
   int blocks = 1; ///< blocks the cloud was cut into and grown on their own (block_points)
+  /// How the mesh was made: "growth" (region growing on kNN lists) or "grid" (an organized
+  /// cloud on its pixel grid).
+  std::string method = "growth";
+  /// Grid only: the camera model the pixels were found to follow, "pinhole" or "spherical".
+  std::string projection;
+  /// Grid only: usable points left unused because they lie too far from their pixel's ray for
+  /// the grid to be a valid chart of the surface there.
+  std::size_t off_grid = 0;
   std::size_t duplicates = 0;   ///< points dropped as exact or near duplicates
   std::size_t holes_filled = 0; ///< loops closed by ear clipping
   double mean_spacing = 0;      ///< median nearest-neighbour distance, input units

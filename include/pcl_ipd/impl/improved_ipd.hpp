@@ -2,6 +2,7 @@
 #define PCL_IPD_IMPL_IMPROVED_IPD_HPP_
 
 #include <pcl_ipd/engine/index_mapping_observer.h>
+#include <pcl_ipd/engine/organized.h>
 #include <pcl_ipd/engine/reconstruct.h>
 #include <pcl_ipd/improved_ipd.h>
 
@@ -14,6 +15,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -70,7 +72,10 @@ void pcl::ImprovedIPD<PointInT>::performReconstruction(std::vector<pcl::Vertices
   polygons.clear();
   clearOutputs();
   if (!prepare()) return;
-  run(polygons);
+  // Growth resumed from given polygons has no grid form; everything else on an image can.
+  const bool grid = params_.grid_mode != pcl_ipd::GridMode::Never && input_->isOrganized() &&
+                    initial_polygons_.empty();
+  if (!grid || !runOnGrid(polygons)) run(polygons);
   deinitCompute();
 }
 
@@ -211,7 +216,50 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   given = pcl_ipd::GivenMesh();
   points = std::vector<Eigen::Vector3d>();
   normals = std::vector<Eigen::Vector3d>();
+  publish(std::move(result), &usable_, polygons);
+}
+
+template <typename PointInT>
+bool pcl::ImprovedIPD<PointInT>::runOnGrid(std::vector<pcl::Vertices>& polygons) {
+  const std::string class_name = getClassName();
+  const char* name = class_name.c_str();
+  pcl_ipd::GridInput grid;
+  grid.width = static_cast<int>(input_->width);
+  grid.height = static_cast<int>(input_->height);
+  // Pixels outside the indices or without a finite point are holes of the image.
+  grid.points.assign(input_->size(),
+                     Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  for (const auto idx : usable_)
+    grid.points[idx] = (*input_)[idx].getVector3fMap().template cast<double>();
+  grid.sensor_origin = input_->sensor_origin_.template head<3>().template cast<double>();
+  grid.sensor_orientation = input_->sensor_orientation_.template cast<double>();
+  pcl_ipd::EngineCallbacks callbacks;
+  callbacks.progress = progress_;
+  callbacks.observer = observer_.get(); // pixels are cloud indices
+  pcl_ipd::Result result = pcl_ipd::triangulateGrid(grid, params_, callbacks);
+  grid = pcl_ipd::GridInput();
+  // Not an image seen from its sensor pose: grown instead, unless the grid was asked for.
+  if (result.projection.empty() && !result.cancelled &&
+      params_.grid_mode == pcl_ipd::GridMode::Auto) {
+    PCL_WARN("[pcl::%s::reconstruct] The organized cloud is meshed by region growing, not on its "
+             "pixel grid: %s.\n",
+             name, result.message.c_str());
+    return false;
+  }
+  publish(std::move(result), nullptr, polygons);
+  return true;
+}
+
+template <typename PointInT>
+void pcl::ImprovedIPD<PointInT>::publish(pcl_ipd::Result result, const pcl::Indices* to_cloud,
+                                         std::vector<pcl::Vertices>& polygons) {
+  const std::string class_name = getClassName();
+  const char* name = class_name.c_str();
   const auto out_start = std::chrono::steady_clock::now();
+  const auto cloud = [to_cloud](int v) {
+    return static_cast<pcl::index_t>(to_cloud ? (*to_cloud)[v] : v);
+  };
+  const int n = static_cast<int>(result.states.size());
 
   for (const auto& w : result.warnings) PCL_WARN("[pcl::%s::reconstruct] %s.\n", name, w.c_str());
   if (result.cancelled)
@@ -223,16 +271,16 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
   for (std::size_t t = 0; t < result.triangles.size(); ++t) {
     auto& v = polygons[t].vertices;
     v.resize(3);
-    for (int s = 0; s < 3; ++s) v[s] = static_cast<pcl::index_t>(usable_[result.triangles[t][s]]);
+    for (int s = 0; s < 3; ++s) v[s] = cloud(result.triangles[t][s]);
   }
   for (int p = 0; p < n; ++p) {
-    point_states_[usable_[p]] = result.states[p];
-    part_ids_[usable_[p]] = result.part_ids[p];
+    point_states_[cloud(p)] = result.states[p];
+    part_ids_[cloud(p)] = result.part_ids[p];
   }
   boundary_loops_.reserve(result.boundary_loops.size());
   for (const auto& loop : result.boundary_loops) {
     pcl::Indices l(loop.size());
-    for (std::size_t a = 0; a < loop.size(); ++a) l[a] = usable_[loop[a]];
+    for (std::size_t a = 0; a < loop.size(); ++a) l[a] = cloud(loop[a]);
     boundary_loops_.push_back(std::move(l));
   }
   // Keep the summary small: the triangles and per-point arrays now live in the PCL outputs.

@@ -1,0 +1,211 @@
+// The camera model of an organized cloud (docs/algorithm.md §10). An RGB-D or stereo frame is a
+// pinhole image: every point of a column has the same x/z, every point of a row the same y/z. A
+// LiDAR range image is spherical: a column is an azimuth, a row an elevation. The model is read
+// off the points (a median per column and per row), so no intrinsics are needed. A point whose
+// position disagrees with its pixel by more than a fraction of a pixel is left off the grid:
+// with every point that close, triangles of the grid cannot overlap as seen from the sensor,
+// and so cannot intersect in space.
+#include "engine/grid_chart.h"
+
+#include <pcl_ipd/engine/types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace pcl_ipd {
+namespace detail {
+namespace {
+
+enum class Model { Pinhole, Spherical };
+
+// Beyond this elevation the azimuth chart is too distorted near the pole for straight chart
+// edges to stand for the triangles' edges.
+constexpr double kMaxElevation = 80.0 * kPi / 180.0;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// `side`: +1 for a pinhole looking along +z, -1 along -z (PCD files often state the sensor
+// turned half a turn about x, as PCL's own test frames do).
+bool project(Model m, int side, const Eigen::Vector3d& q, double& a, double& b) {
+  if (m == Model::Pinhole) {
+    if (!(q.z() * side > 0)) return false;
+    a = q.x() / q.z();
+    b = q.y() / q.z();
+  } else {
+    const double r = std::hypot(q.x(), q.y());
+    if (!(r > 0)) return false;
+    a = std::atan2(q.y(), q.x());
+    b = std::atan2(q.z(), r);
+    if (std::abs(b) > kMaxElevation) return false;
+  }
+  return std::isfinite(a) && std::isfinite(b);
+}
+
+double wrapped(double x, bool periodic) {
+  return periodic ? std::remainder(x, 2 * kPi) : x;
+}
+
+// The median coordinate of each line (column or row) of an image, from `value` of the pixels
+// `line_of` assigns to it; interpolated over lines without points, and unwrapped when the
+// coordinate is an angle. False when fewer than two lines have points.
+bool lineTable(const std::vector<double>& value, const std::vector<char>& has, int lines, int width,
+               bool columns, bool periodic, std::vector<double>& table) {
+  table.assign(lines, kNaN);
+  const int n = static_cast<int>(value.size());
+  const int count = n / lines;
+  std::vector<double> v;
+  v.reserve(count);
+  for (int l = 0; l < lines; ++l) {
+    v.clear();
+    for (int i = 0; i < count; ++i) {
+      const int p = columns ? i * width + l : l * width + i;
+      if (!has[p]) continue;
+      v.push_back(v.empty() ? value[p] : v[0] + wrapped(value[p] - v[0], periodic));
+    }
+    if (v.empty()) continue;
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    table[l] = *mid;
+  }
+  std::vector<int> known;
+  for (int l = 0; l < lines; ++l) {
+    if (std::isnan(table[l])) continue;
+    if (!known.empty())
+      table[l] = table[known.back()] + wrapped(table[l] - table[known.back()], periodic);
+    known.push_back(l);
+  }
+  if (known.size() < 2) return false;
+  const auto at = [&](int i0, int i1, int l) {
+    return table[i0] + (table[i1] - table[i0]) * (l - i0) / static_cast<double>(i1 - i0);
+  };
+  for (std::size_t k = 0; k + 1 < known.size(); ++k)
+    for (int l = known[k] + 1; l < known[k + 1]; ++l) table[l] = at(known[k], known[k + 1], l);
+  for (int l = 0; l < known.front(); ++l) table[l] = at(known[0], known[1], l);
+  const int last = known.back(), before = known[known.size() - 2];
+  for (int l = last + 1; l < lines; ++l) table[l] = at(before, last, l);
+  return true;
+}
+
+// The steps between consecutive lines: all of one sign, none zero. Returns their median size
+// and, relative to it, the smallest and largest; false when the table is not monotonic.
+bool stepRange(const std::vector<double>& t, double& median, double& lo, double& hi, int& sign) {
+  std::vector<double> d(t.size() - 1);
+  sign = t[1] > t[0] ? 1 : -1;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+    d[i] = (t[i + 1] - t[i]) * sign;
+    if (!(d[i] > 0) || !std::isfinite(d[i])) return false;
+  }
+  const auto [mn, mx] = std::minmax_element(d.begin(), d.end());
+  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  median = *mid;
+  lo = *mn / median;
+  hi = *mx / median;
+  return true;
+}
+
+struct Fit {
+  GridChart chart;
+  std::string why;
+};
+
+// One model's grid. The tolerance follows from the grid's shape (docs/algorithm.md §10): with
+// every vertex within delta (Euclidean, in median steps) of its lattice position, two triangles
+// without a common vertex stay apart while 2 delta is below the smallest vertex-to-diagonal
+// distance, and two sharing only a vertex keep their angular gap while each edge turns by less
+// than half the smallest lattice angle. Triangles sharing an edge are kept apart by the
+// orientation test of every triangle.
+bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, double max_off,
+              Fit& fit) {
+  const int n = w * h;
+  const bool periodic = m == Model::Spherical;
+  std::vector<double> a(n, kNaN), b(n, kNaN);
+  std::vector<char> has(n, 0);
+  GridChart& c = fit.chart;
+  c.projection = periodic ? "spherical" : "pinhole";
+  std::size_t usable = 0, ahead = 0;
+  for (int p = 0; p < n; ++p) {
+    if (!q[p].allFinite()) continue;
+    ++usable;
+    ahead += q[p].z() > 0;
+  }
+  const int side = 2 * ahead >= usable ? 1 : -1;
+  for (int p = 0; p < n; ++p)
+    if (q[p].allFinite()) has[p] = project(m, side, q[p], a[p], b[p]);
+  c.usable = usable;
+  std::vector<double> cols, rows;
+  double sa, sb, wlo, whi, hlo, hhi;
+  int sign_a, sign_b;
+  if (!lineTable(a, has, w, w, true, periodic, cols) ||
+      !lineTable(b, has, h, w, false, false, rows) || !stepRange(cols, sa, wlo, whi, sign_a) ||
+      !stepRange(rows, sb, hlo, hhi, sign_b)) {
+    fit.why = "its columns and rows do not follow the model";
+    return false;
+  }
+  const double d_min = wlo * hlo / std::hypot(wlo, hlo);
+  const double gap = std::atan(std::min(hlo / whi, wlo / hhi));
+  const double shortest = std::min(wlo, hlo);
+  const double tol = 0.8 * std::min(d_min, shortest * std::sin(gap / 2)) / (2 * std::sqrt(2.0));
+  // A sweep of more than a turn would put its last columns over its first.
+  const double turn = 2 * kPi - 0.5 * sa;
+  c.on_grid.assign(n, 0);
+  c.chart.assign(n, Eigen::Vector2d(kNaN, kNaN));
+  std::size_t off = 0;
+  for (int p = 0; p < n; ++p) {
+    if (!q[p].allFinite()) continue;
+    const int u = p % w, v = p / w;
+    if (!has[p] || (periodic && std::abs(cols[u] - cols[0]) > turn)) {
+      ++off;
+      continue;
+    }
+    const double ca = cols[u] + wrapped(a[p] - cols[u], periodic);
+    const double da = (ca - cols[u]) / sa, db = (b[p] - rows[v]) / sb;
+    if (std::max(std::abs(da), std::abs(db)) > tol) {
+      ++off;
+      continue;
+    }
+    c.on_grid[p] = 1;
+    c.chart[p] = Eigen::Vector2d(ca / sa, b[p] / sb);
+  }
+  c.off_grid = off;
+  // The chart's orientation is det(p, q, r)'s, divided by z^3 for a pinhole.
+  c.chart_sign = sign_a * sign_b;
+  c.lattice_sign = c.chart_sign * (periodic ? 1 : side);
+  if (usable > 0 && static_cast<double>(off) > max_off * static_cast<double>(usable)) {
+    std::ostringstream why;
+    why.precision(3);
+    why << 100.0 * static_cast<double>(off) / static_cast<double>(usable)
+        << " % of its points lie off the grid of a " << c.projection
+        << " image seen from the sensor pose";
+    fit.why = why.str();
+    return false;
+  }
+  return true;
+}
+
+} // namespace
+
+bool fitChart(const std::vector<Eigen::Vector3d>& q, int width, int height, double max_off_fraction,
+              GridChart& chart, std::string& why) {
+  if (width < 2 || height < 2) {
+    why = "an image needs at least 2 x 2 pixels";
+    return false;
+  }
+  Fit pinhole;
+  if (fitModel(Model::Pinhole, q, width, height, max_off_fraction, pinhole)) {
+    chart = std::move(pinhole.chart);
+    return true;
+  }
+  Fit spherical;
+  if (fitModel(Model::Spherical, q, width, height, max_off_fraction, spherical)) {
+    chart = std::move(spherical.chart);
+    return true;
+  }
+  why = "the cloud is not an image seen from its sensor pose: as a pinhole image, " + pinhole.why +
+        "; as a spherical range image, " + spherical.why;
+  return false;
+}
+
+} // namespace detail
+} // namespace pcl_ipd

@@ -1,0 +1,160 @@
+// Boundary loops of a grid mesh, and the closing of small holes (docs/algorithm.md §10). A hole
+// is closed in the chart, the grid as the sensor sees it: the mesh is embedded there, so a loop
+// is a simple polygon, and triangles clipped from it inside cover nothing else. They pass the
+// same rule as the grid's own, so that no hole is bridged across a depth discontinuity.
+#include "engine/grid_holes.h"
+
+#include "engine/energy.h"
+
+#include <algorithm>
+
+namespace pcl_ipd {
+namespace detail {
+namespace {
+
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+}
+
+// Inside or on triangle abc (counter-clockwise).
+bool inTriangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                const Eigen::Vector2d& c) {
+  return cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0;
+}
+
+bool inPolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& poly) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
+        p.x() < poly[j].x() + (poly[i].x() - poly[j].x()) * (p.y() - poly[j].y()) /
+                                  (poly[i].y() - poly[j].y()))
+      in = !in;
+  return in;
+}
+
+bool hasEdge(const GridMesh& mesh, int a, int b) {
+  std::array<GridMesh::Incident, 8> list;
+  const int count = mesh.incident(a, list);
+  for (int i = 0; i < count; ++i)
+    if (list[i].out == b || list[i].in == b) return true;
+  return false;
+}
+
+// Whether the loop bounds an empty hole: counter-clockwise in the chart (the outside of a part
+// runs clockwise) and with no vertex of the mesh inside.
+bool emptyHole(const std::vector<int>& loop, const std::vector<Eigen::Vector2d>& xy,
+               const GridMesh& mesh, const std::vector<Eigen::Vector2d>& chart, int sign) {
+  double area = 0;
+  for (std::size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++)
+    area += xy[j].x() * xy[i].y() - xy[i].x() * xy[j].y();
+  if (!(area > 0)) return false;
+  const int w = mesh.width();
+  int u0 = w, u1 = -1, v0 = mesh.height(), v1 = -1;
+  for (const int p : loop) {
+    u0 = std::min(u0, p % w);
+    u1 = std::max(u1, p % w);
+    v0 = std::min(v0, p / w);
+    v1 = std::max(v1, p / w);
+  }
+  std::array<GridMesh::Incident, 8> list;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const int p = v * w + u;
+      if (std::find(loop.begin(), loop.end(), p) != loop.end() || mesh.incident(p, list) == 0)
+        continue;
+      if (inPolygon(Eigen::Vector2d(sign * chart[p].x(), chart[p].y()), xy)) return false;
+    }
+  return true;
+}
+
+// Ear clipping, the best-shaped admitted ear first; false when some step finds none.
+bool clipEars(std::vector<int> poly, std::vector<Eigen::Vector2d> xy,
+              const std::vector<Eigen::Vector3d>& q, const GridTriangleRule& rule,
+              const GridMesh& mesh, std::vector<std::array<int, 3>>& out) {
+  while (poly.size() > 3) {
+    const std::size_t m = poly.size();
+    std::size_t best = m;
+    double best_shape = -1;
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t h = (i + m - 1) % m, j = (i + 1) % m;
+      if (!(cross(xy[h], xy[i], xy[j]) > 0)) continue;
+      bool empty = true;
+      for (std::size_t k = 0; k < m && empty; ++k)
+        if (k != h && k != i && k != j && inTriangle(xy[k], xy[h], xy[i], xy[j])) empty = false;
+      if (!empty || hasEdge(mesh, poly[h], poly[j])) continue;
+      if (!rule.admits(q[poly[h]], q[poly[i]], q[poly[j]])) continue;
+      const double shape = sinMinAngle(q[poly[h]], q[poly[i]], q[poly[j]]);
+      if (shape > best_shape) {
+        best_shape = shape;
+        best = i;
+      }
+    }
+    if (best == m) return false;
+    const std::size_t h = (best + m - 1) % m, j = (best + 1) % m;
+    out.push_back({poly[h], poly[best], poly[j]});
+    poly.erase(poly.begin() + static_cast<std::ptrdiff_t>(best));
+    xy.erase(xy.begin() + static_cast<std::ptrdiff_t>(best));
+  }
+  if (!(cross(xy[0], xy[1], xy[2]) > 0) || !rule.admits(q[poly[0]], q[poly[1]], q[poly[2]]))
+    return false;
+  out.push_back({poly[0], poly[1], poly[2]});
+  return true;
+}
+
+} // namespace
+
+std::vector<std::vector<int>> gridLoops(const GridMesh& mesh) {
+  const int n = mesh.width() * mesh.height();
+  std::vector<int> next(n, -1);
+  std::array<GridMesh::Incident, 8> list;
+  const int w = mesh.width();
+  for (int p = 0; p < n; ++p) {
+    if (mesh.inside(p % w, p / w)) continue;
+    const int count = mesh.incident(p, list);
+    for (int i = 0; i < count; ++i) {
+      bool glued = false;
+      for (int j = 0; j < count && !glued; ++j) glued = list[j].out == list[i].in;
+      // The edge in -> p has no triangle on its other side: the front runs p -> in.
+      if (!glued) next[p] = list[i].in;
+    }
+  }
+  std::vector<std::vector<int>> loops;
+  std::vector<char> seen(n, 0);
+  for (int p = 0; p < n; ++p) {
+    if (next[p] < 0 || seen[p]) continue;
+    std::vector<int> loop;
+    for (int x = p; x >= 0 && !seen[x]; x = next[x]) {
+      seen[x] = 1;
+      loop.push_back(x);
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+std::vector<std::array<int, 3>> closeGridHoles(const std::vector<Eigen::Vector3d>& q,
+                                               const GridChart& chart, const GridTriangleRule& rule,
+                                               const GridMesh& mesh, int max_edges,
+                                               std::vector<std::vector<int>>& loops) {
+  std::vector<std::array<int, 3>> made;
+  std::vector<std::vector<int>> open;
+  const int sign = chart.chart_sign; // (sign x, y) turns as (column, row) does
+  for (auto& loop : loops) {
+    bool closed = false;
+    if (static_cast<int>(loop.size()) <= max_edges && loop.size() >= 3) {
+      std::vector<Eigen::Vector2d> xy(loop.size());
+      for (std::size_t i = 0; i < loop.size(); ++i)
+        xy[i] = Eigen::Vector2d(sign * chart.chart[loop[i]].x(), chart.chart[loop[i]].y());
+      std::vector<std::array<int, 3>> ears;
+      closed =
+          emptyHole(loop, xy, mesh, chart.chart, sign) && clipEars(loop, xy, q, rule, mesh, ears);
+      if (closed) made.insert(made.end(), ears.begin(), ears.end());
+    }
+    if (!closed) open.push_back(std::move(loop));
+  }
+  loops = std::move(open);
+  return made;
+}
+
+} // namespace detail
+} // namespace pcl_ipd

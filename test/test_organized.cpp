@@ -1,0 +1,332 @@
+// Organized clouds on their pixel grid (docs/algorithm.md §10): simulated depth-camera and LiDAR
+// scans with ground truth, the bundled RGB-D frames against OrganizedFastMesh, and the ways an
+// image can be wrong.
+#include <pcl_ipd/engine/organized.h>
+#include <pcl_ipd/improved_ipd.h>
+
+#include <support/mesh_checker.h>
+#include <support/scans.h>
+
+#include <gtest/gtest.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/organized_fast_mesh.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace {
+
+using pcl_ipd_test::checkMesh;
+using pcl_ipd_test::ImageScan;
+using pcl_ipd_test::MeshReport;
+using pcl_ipd_test::Points;
+using pcl_ipd_test::ScanFaults;
+using pcl_ipd_test::Triangles;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+const std::string kDemo = PCL_IPD_DEMO_DATA_DIR;
+
+Cloud::Ptr toCloud(const ImageScan& s) {
+  Cloud::Ptr c(new Cloud(s.width, s.height));
+  for (std::size_t p = 0; p < s.points.size(); ++p)
+    (*c)[p].getVector3fMap() = s.points[p].cast<float>();
+  c->is_dense = false;
+  return c;
+}
+
+struct GridRun {
+  std::vector<pcl::Vertices> polygons;
+  Triangles tris;
+  Points pts;
+  pcl_ipd::Result summary;
+  std::vector<pcl_ipd::PointState> states;
+  std::size_t loops = 0;
+};
+
+template <class PointT>
+GridRun mesh(const typename pcl::PointCloud<PointT>::ConstPtr& c,
+             const pcl_ipd::Parameters& params = {}, const pcl::IndicesPtr& indices = nullptr) {
+  pcl::ImprovedIPD<PointT> ipd;
+  ipd.setParameters(params);
+  ipd.setInputCloud(c);
+  if (indices) ipd.setIndices(indices);
+  GridRun r;
+  ipd.reconstruct(r.polygons);
+  r.summary = ipd.getRunSummary();
+  r.states = ipd.getPointStateValues();
+  r.loops = ipd.getBoundaryLoops().size();
+  r.pts.resize(c->size());
+  for (std::size_t p = 0; p < c->size(); ++p)
+    r.pts[p] = (*c)[p].getVector3fMap().template cast<double>();
+  for (const auto& v : r.polygons)
+    r.tris.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
+                      static_cast<int>(v.vertices[2])});
+  return r;
+}
+
+std::size_t finite(const Points& pts) {
+  std::size_t n = 0;
+  for (const auto& p : pts) n += p.allFinite();
+  return n;
+}
+
+// Triangles whose normal points away from the sensor at `origin`.
+std::size_t facingAway(const GridRun& r, const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) {
+  std::size_t n = 0;
+  for (const auto& t : r.tris) {
+    const Eigen::Vector3d nrm = (r.pts[t[1]] - r.pts[t[0]]).cross(r.pts[t[2]] - r.pts[t[0]]);
+    n += !(nrm.dot(origin - r.pts[t[0]]) > 0);
+  }
+  return n;
+}
+
+// Triangles joining a floating solid to anything else: across a depth discontinuity.
+std::size_t bridges(const GridRun& r, const ImageScan& s) {
+  std::size_t n = 0;
+  for (const auto& t : r.tris) {
+    const int a = s.solid[t[0]], b = s.solid[t[1]], c = s.solid[t[2]];
+    const bool mixed = a != b || b != c;
+    n += mixed && (s.floating[a] || s.floating[b] || s.floating[c]);
+  }
+  return n;
+}
+
+// The guarantees on a grid run, and the ground truth the scan knows.
+void expectGood(const GridRun& r, const ImageScan& s, const char* projection, double min_coverage,
+                const Eigen::Vector3d& sensor = Eigen::Vector3d::Zero()) {
+  ASSERT_TRUE(r.summary.ok) << r.summary.message;
+  EXPECT_EQ(r.summary.method, "grid");
+  EXPECT_EQ(r.summary.projection, projection);
+  const MeshReport m = checkMesh(r.pts, r.tris);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_EQ(facingAway(r, sensor), 0u);
+  EXPECT_EQ(bridges(r, s), 0u);
+  EXPECT_GE(static_cast<double>(m.vertices_used), min_coverage * finite(r.pts)) << m.summary();
+  EXPECT_EQ(r.loops, m.boundary_loops);
+  EXPECT_EQ(static_cast<std::size_t>(r.summary.components), m.components);
+  for (const auto& t : r.tris)
+    for (const int v : t) ASSERT_TRUE(r.pts[v].allFinite());
+}
+
+TEST(Organized, DepthCameraIsMeshedOnItsGrid) {
+  const ImageScan s = pcl_ipd_test::depthCameraScan(320, 240, 1);
+  const GridRun r = mesh<pcl::PointXYZ>(toCloud(s));
+  expectGood(r, s, "pinhole", 0.99);
+  // The wall with the floor, the sphere and the box: three pieces, as the scene has.
+  EXPECT_EQ(r.summary.components, 3);
+  EXPECT_EQ(r.summary.off_grid, 0u);
+}
+
+TEST(Organized, NoisyDepthCameraWithDropouts) {
+  for (const double noise : {0.001, 0.003, 0.01}) {
+    ScanFaults f;
+    f.range_noise = noise;
+    f.dropout = 0.05;
+    const ImageScan s = pcl_ipd_test::depthCameraScan(320, 240, 7, f);
+    const GridRun r = mesh<pcl::PointXYZ>(toCloud(s));
+    SCOPED_TRACE(noise);
+    expectGood(r, s, "pinhole", 0.95);
+    // Lost returns are single pixels: their holes are closed, not left.
+    EXPECT_GT(r.summary.holes_filled, 100u);
+  }
+}
+
+TEST(Organized, LidarRangeImageIsSpherical) {
+  ScanFaults f;
+  f.range_noise = 0.002;
+  f.dropout = 0.03;
+  for (const ScanFaults& faults : {ScanFaults{}, f}) {
+    const ImageScan s = pcl_ipd_test::lidarRangeImage(32, 1024, 3, faults);
+    const GridRun r = mesh<pcl::PointXYZ>(toCloud(s));
+    SCOPED_TRACE(faults.dropout);
+    expectGood(r, s, "spherical", 0.93);
+  }
+}
+
+// Points pushed off their pixel's ray are left out where a fraction of a pixel would already let
+// triangles overlap as seen from the sensor; past 2 % the cloud is grown instead, or refused.
+TEST(Organized, PointsOffTheirRays) {
+  ScanFaults slight;
+  slight.lateral_noise = 0.03;
+  const ImageScan a = pcl_ipd_test::depthCameraScan(160, 120, 5, slight);
+  const GridRun ra = mesh<pcl::PointXYZ>(toCloud(a));
+  expectGood(ra, a, "pinhole", 0.97);
+
+  ScanFaults heavy;
+  heavy.lateral_noise = 0.5;
+  const ImageScan b = pcl_ipd_test::depthCameraScan(160, 120, 5, heavy);
+  const GridRun grown = mesh<pcl::PointXYZ>(toCloud(b));
+  ASSERT_TRUE(grown.summary.ok) << grown.summary.message;
+  EXPECT_EQ(grown.summary.method, "growth");
+  EXPECT_TRUE(checkMesh(grown.pts, grown.tris, false).isCleanManifold());
+
+  pcl_ipd::Parameters always;
+  always.grid_mode = pcl_ipd::GridMode::Always;
+  const GridRun refused = mesh<pcl::PointXYZ>(toCloud(b), always);
+  EXPECT_FALSE(refused.summary.ok);
+  EXPECT_NE(refused.summary.message.find("off the grid"), std::string::npos)
+      << refused.summary.message;
+  EXPECT_TRUE(refused.polygons.empty());
+}
+
+// The sensor pose decides the rays: a cloud moved with its pose is the same image, one moved
+// without it is not.
+TEST(Organized, SensorPoseIsUsed) {
+  const ImageScan s = pcl_ipd_test::depthCameraScan(160, 120, 2);
+  const GridRun base = mesh<pcl::PointXYZ>(toCloud(s));
+  ASSERT_EQ(base.summary.method, "grid");
+  const Eigen::Quaternionf rot(
+      Eigen::AngleAxisf(0.7f, Eigen::Vector3f(0.3f, 1.0f, -0.2f).normalized()));
+  const Eigen::Vector3f shift(5.0f, -2.0f, 1.5f);
+  Cloud::Ptr moved = toCloud(s);
+  for (auto& p : *moved)
+    if (std::isfinite(p.x)) p.getVector3fMap() = rot * p.getVector3fMap() + shift;
+  const GridRun lost = mesh<pcl::PointXYZ>(moved);
+  EXPECT_EQ(lost.summary.method, "growth");
+  moved->sensor_origin_ = Eigen::Vector4f(shift.x(), shift.y(), shift.z(), 0.0f);
+  moved->sensor_orientation_ = rot;
+  const GridRun posed = mesh<pcl::PointXYZ>(moved);
+  expectGood(posed, s, "pinhole", 0.99, shift.cast<double>());
+  // Float rounding of the moved points may flip a borderline test, no more.
+  EXPECT_NEAR(static_cast<double>(posed.tris.size()), static_cast<double>(base.tris.size()),
+              0.001 * base.tris.size());
+}
+
+TEST(Organized, IndicesSelectPixels) {
+  const ImageScan s = pcl_ipd_test::depthCameraScan(160, 120, 4);
+  pcl::IndicesPtr left(new pcl::Indices);
+  for (int v = 0; v < s.height; ++v)
+    for (int u = 0; u < s.width / 2; ++u) left->push_back(v * s.width + u);
+  const GridRun r = mesh<pcl::PointXYZ>(toCloud(s), {}, left);
+  ASSERT_TRUE(r.summary.ok);
+  EXPECT_EQ(r.summary.method, "grid");
+  EXPECT_FALSE(r.tris.empty());
+  for (const auto& t : r.tris)
+    for (const int v : t) EXPECT_LT(v % s.width, s.width / 2);
+  for (int v = 0; v < s.height; ++v)
+    EXPECT_EQ(r.states[v * s.width + s.width - 1], pcl_ipd::PointState::None);
+  EXPECT_TRUE(checkMesh(r.pts, r.tris).isCleanManifold());
+}
+
+TEST(Organized, SameMeshEveryRunAndThreadCount) {
+  ScanFaults f;
+  f.range_noise = 0.003;
+  f.dropout = 0.05;
+  const Cloud::Ptr c = toCloud(pcl_ipd_test::depthCameraScan(320, 240, 9, f));
+  const GridRun a = mesh<pcl::PointXYZ>(c);
+  const GridRun b = mesh<pcl::PointXYZ>(c);
+  EXPECT_EQ(a.tris, b.tris);
+#ifdef _OPENMP
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const GridRun one = mesh<pcl::PointXYZ>(c);
+  omp_set_num_threads(2);
+  const GridRun two = mesh<pcl::PointXYZ>(c);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(one.tris, two.tris);
+  EXPECT_EQ(one.tris, a.tris);
+#endif
+}
+
+TEST(Organized, ModesAndEdgeCases) {
+  const ImageScan s = pcl_ipd_test::depthCameraScan(64, 48, 6);
+  pcl_ipd::Parameters never;
+  never.grid_mode = pcl_ipd::GridMode::Never;
+  EXPECT_EQ(mesh<pcl::PointXYZ>(toCloud(s), never).summary.method, "growth");
+
+  // Every pixel without a return: an error, not a crash.
+  Cloud::Ptr empty(new Cloud(32, 24));
+  for (auto& p : *empty) p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+  empty->is_dense = false;
+  const GridRun none = mesh<pcl::PointXYZ>(empty);
+  EXPECT_FALSE(none.summary.ok);
+  EXPECT_TRUE(none.polygons.empty());
+
+  // The smallest image: 2 x 2 pixels, one cell.
+  ImageScan tiny = pcl_ipd_test::depthCameraScan(2, 2, 1);
+  const GridRun one_cell = mesh<pcl::PointXYZ>(toCloud(tiny));
+  EXPECT_EQ(one_cell.summary.method, "grid");
+  EXPECT_EQ(one_cell.tris.size(), 2u);
+
+  // A discontinuity test that cuts everything: no triangle, and a message saying why.
+  pcl_ipd::Parameters strict;
+  strict.max_edge_length = {1e-9, 0, 0};
+  const GridRun cut = mesh<pcl::PointXYZ>(toCloud(s), strict);
+  EXPECT_FALSE(cut.summary.ok);
+  EXPECT_NE(cut.summary.message.find("no triangle"), std::string::npos) << cut.summary.message;
+
+  pcl_ipd::Parameters bad;
+  bad.min_view_angle = 2.0;
+  EXPECT_FALSE(mesh<pcl::PointXYZ>(toCloud(s), bad).summary.ok);
+  bad = {};
+  bad.max_depth_jump = -1;
+  EXPECT_FALSE(mesh<pcl::PointXYZ>(toCloud(s), bad).summary.ok);
+}
+
+TEST(Organized, ProgressAndCancel) {
+  const Cloud::Ptr c = toCloud(pcl_ipd_test::depthCameraScan(320, 240, 8));
+  pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+  ipd.setInputCloud(c);
+  int calls = 0;
+  bool grid_stage = true;
+  ipd.setProgressCallback([&](const pcl_ipd::Progress& p) {
+    grid_stage = grid_stage && std::string(p.stage) == "grid";
+    return ++calls < 3; // cancel on the third report, part way through the rows
+  });
+  std::vector<pcl::Vertices> polygons;
+  ipd.reconstruct(polygons);
+  EXPECT_TRUE(grid_stage);
+  EXPECT_EQ(calls, 3);
+  EXPECT_TRUE(ipd.wasCancelled());
+  EXPECT_FALSE(polygons.empty());
+  Points pts(c->size());
+  for (std::size_t p = 0; p < c->size(); ++p) pts[p] = (*c)[p].getVector3fMap().cast<double>();
+  Triangles tris;
+  for (const auto& v : polygons)
+    tris.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
+                    static_cast<int>(v.vertices[2])});
+  EXPECT_TRUE(checkMesh(pts, tris).isCleanManifold());
+}
+
+// The bundled RGB-D frames: every guarantee, in no more holes than OrganizedFastMesh leaves
+// (configured as its users do: 1 cm + 0.02 range^2), whose mesh has non-manifold vertices.
+TEST(Organized, RgbdFramesAgainstOrganizedFastMesh) {
+  for (const char* name : {"table_scene_mug_stereo_textured.pcd", "office1.pcd"}) {
+    SCOPED_TRACE(name);
+    pcl::PointCloud<pcl::PointXYZRGBA>::Ptr c(new pcl::PointCloud<pcl::PointXYZRGBA>);
+    ASSERT_EQ(pcl::io::loadPCDFile(kDemo + "/" + name, *c), 0);
+    ASSERT_GT(c->height, 1u);
+    const GridRun r = mesh<pcl::PointXYZRGBA>(c);
+    ASSERT_TRUE(r.summary.ok) << r.summary.message;
+    EXPECT_EQ(r.summary.method, "grid");
+    const MeshReport m = checkMesh(r.pts, r.tris);
+    EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+    EXPECT_EQ(facingAway(r), 0u);
+
+    pcl::OrganizedFastMesh<pcl::PointXYZRGBA> ofm;
+    ofm.setInputCloud(c);
+    ofm.setTriangulationType(pcl::OrganizedFastMesh<pcl::PointXYZRGBA>::TRIANGLE_ADAPTIVE_CUT);
+    ofm.setMaxEdgeLength(0.01f, 0.0f, 0.02f);
+    std::vector<pcl::Vertices> theirs;
+    ofm.reconstruct(theirs);
+    Triangles ot;
+    for (const auto& v : theirs)
+      ot.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
+                    static_cast<int>(v.vertices[2])});
+    const MeshReport o = checkMesh(r.pts, ot, false);
+    EXPECT_LE(m.boundary_loops, o.boundary_loops)
+        << "ours: " << m.summary() << "\nOFM: " << o.summary();
+    EXPECT_GE(m.vertices_used, static_cast<std::size_t>(0.999 * o.vertices_used));
+  }
+}
+
+} // namespace

@@ -26,42 +26,72 @@ constexpr double kMaxElevation = 80.0 * kPi / 180.0;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // `side`: +1 for a pinhole looking along +z, -1 along -z (PCD files often state the sensor
-// turned half a turn about x, as PCL's own test frames do).
-bool project(Model m, int side, const Eigen::Vector3d& q, double& a, double& b) {
+// turned half a turn about x, as PCL's own test frames do). A column's coordinate, then a row's;
+// false where the point has none (behind a pinhole, on a sphere's axis or near its poles).
+bool columnValue(Model m, int side, const Eigen::Vector3d& q, double& a) {
   if (m == Model::Pinhole) {
     if (!(q.z() * side > 0)) return false;
     a = q.x() / q.z();
+  } else {
+    if (q.x() == 0 && q.y() == 0) return false;
+    a = std::atan2(q.y(), q.x());
+  }
+  return std::isfinite(a);
+}
+
+bool rowValue(Model m, int side, const Eigen::Vector3d& q, double& b) {
+  if (m == Model::Pinhole) {
+    if (!(q.z() * side > 0)) return false;
     b = q.y() / q.z();
   } else {
     const double r = std::hypot(q.x(), q.y());
     if (!(r > 0)) return false;
-    a = std::atan2(q.y(), q.x());
     b = std::atan2(q.z(), r);
     if (std::abs(b) > kMaxElevation) return false;
   }
-  return std::isfinite(a) && std::isfinite(b);
+  return std::isfinite(b);
 }
 
+bool project(Model m, int side, const Eigen::Vector3d& q, double& a, double& b) {
+  return columnValue(m, side, q, a) && rowValue(m, side, q, b);
+}
+
+// x into (-pi, pi] for angles; the differences wrapped here are within two turns.
 double wrapped(double x, bool periodic) {
-  return periodic ? std::remainder(x, 2 * kPi) : x;
+  if (!periodic) return x;
+  if (x > kPi) return x - 2 * kPi;
+  if (x <= -kPi) return x + 2 * kPi;
+  return x;
 }
 
-// The median coordinate of each line (column or row) of an image, from `value` of the pixels
-// `line_of` assigns to it; interpolated over lines without points, and unwrapped when the
-// coordinate is an angle. False when fewer than two lines have points.
-bool lineTable(const std::vector<double>& value, const std::vector<char>& has, int lines, int width,
-               bool columns, bool periodic, std::vector<double>& table) {
+// Points sampled along a line for its median: enough for a robust one, few enough that the
+// model costs little beside the one pass that checks every point.
+constexpr int kLineSamples = 63;
+
+// The median coordinate of each of `lines` lines (columns or rows) of `along` pixels, from
+// `value(pixel, out)` (false where a pixel has none), sampling about kLineSamples of each;
+// interpolated over lines without points, and unwrapped when the coordinate is an angle. False
+// when fewer than two lines have points.
+template <class Pixel, class Value>
+bool lineTable(int lines, int along, Pixel pixel, Value value, bool periodic,
+               std::vector<double>& table) {
   table.assign(lines, kNaN);
-  const int n = static_cast<int>(value.size());
-  const int count = n / lines;
-  std::vector<double> v;
-  v.reserve(count);
+  const int step = std::max(1, along / kLineSamples);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
   for (int l = 0; l < lines; ++l) {
-    v.clear();
-    for (int i = 0; i < count; ++i) {
-      const int p = columns ? i * width + l : l * width + i;
-      if (!has[p]) continue;
-      v.push_back(v.empty() ? value[p] : v[0] + wrapped(value[p] - v[0], periodic));
+    std::vector<double> v;
+    v.reserve(along / step + 1);
+    // A sparse line (an image mostly without returns) is read whole.
+    for (int pass = 0; pass < 2 && v.size() < 8; ++pass) {
+      v.clear();
+      for (int i = pass == 0 ? step / 2 : 0; i < along; i += pass == 0 ? step : 1) {
+        double x;
+        if (!value(pixel(l, i), x)) continue;
+        v.push_back(v.empty() ? x : v[0] + wrapped(x - v[0], periodic));
+      }
+      if (step == 1) break;
     }
     if (v.empty()) continue;
     const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -120,26 +150,41 @@ bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, doub
               Fit& fit) {
   const int n = w * h;
   const bool periodic = m == Model::Spherical;
-  std::vector<double> a(n, kNaN), b(n, kNaN);
-  std::vector<char> has(n, 0);
   GridChart& c = fit.chart;
   c.projection = periodic ? "spherical" : "pinhole";
-  std::size_t usable = 0, ahead = 0;
+  long long usable = 0, ahead = 0;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) reduction(+ : usable, ahead)
+#endif
   for (int p = 0; p < n; ++p) {
     if (!q[p].allFinite()) continue;
     ++usable;
     ahead += q[p].z() > 0;
   }
   const int side = 2 * ahead >= usable ? 1 : -1;
-  for (int p = 0; p < n; ++p)
-    if (q[p].allFinite()) has[p] = project(m, side, q[p], a[p], b[p]);
-  c.usable = usable;
+  // Points behind a pinhole are off its grid: with too many, it is not one (a LiDAR sweep).
+  const long long behind = side > 0 ? usable - ahead : ahead;
+  if (!periodic && static_cast<double>(behind) > max_off * static_cast<double>(usable)) {
+    fit.why = "too many of its points lie behind the camera";
+    return false;
+  }
+  c.usable = static_cast<std::size_t>(usable);
+  // Chart coordinates are computed where they are needed rather than stored: two passes over
+  // a frame's memory cost more than the divisions.
+  const auto column_value = [&](int p, double& x) {
+    return q[p].allFinite() && columnValue(m, side, q[p], x);
+  };
+  const auto row_value = [&](int p, double& y) {
+    return q[p].allFinite() && rowValue(m, side, q[p], y);
+  };
   std::vector<double> cols, rows;
   double sa, sb, wlo, whi, hlo, hhi;
   int sign_a, sign_b;
-  if (!lineTable(a, has, w, w, true, periodic, cols) ||
-      !lineTable(b, has, h, w, false, false, rows) || !stepRange(cols, sa, wlo, whi, sign_a) ||
-      !stepRange(rows, sb, hlo, hhi, sign_b)) {
+  if (!lineTable(
+          w, h, [w](int l, int i) { return i * w + l; }, column_value, periodic, cols) ||
+      !lineTable(
+          h, w, [w](int l, int i) { return l * w + i; }, row_value, false, rows) ||
+      !stepRange(cols, sa, wlo, whi, sign_a) || !stepRange(rows, sb, hlo, hhi, sign_b)) {
     fit.why = "its columns and rows do not follow the model";
     return false;
   }
@@ -150,26 +195,33 @@ bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, doub
   // A sweep of more than a turn would put its last columns over its first.
   const double turn = 2 * kPi - 0.5 * sa;
   c.on_grid.assign(n, 0);
-  c.chart.assign(n, Eigen::Vector2d(kNaN, kNaN));
-  std::size_t off = 0;
+  long long off = 0;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) reduction(+ : off)
+#endif
   for (int p = 0; p < n; ++p) {
     if (!q[p].allFinite()) continue;
     const int u = p % w, v = p / w;
-    if (!has[p] || (periodic && std::abs(cols[u] - cols[0]) > turn)) {
+    double a, b;
+    if (!project(m, side, q[p], a, b) || (periodic && std::abs(cols[u] - cols[0]) > turn)) {
       ++off;
       continue;
     }
-    const double ca = cols[u] + wrapped(a[p] - cols[u], periodic);
-    const double da = (ca - cols[u]) / sa, db = (b[p] - rows[v]) / sb;
+    const double ca = cols[u] + wrapped(a - cols[u], periodic);
+    const double da = (ca - cols[u]) / sa, db = (b - rows[v]) / sb;
     if (std::max(std::abs(da), std::abs(db)) > tol) {
       ++off;
       continue;
     }
     c.on_grid[p] = 1;
-    c.chart[p] = Eigen::Vector2d(ca / sa, b[p] / sb);
   }
-  c.off_grid = off;
+  c.off_grid = static_cast<std::size_t>(off);
   // The chart's orientation is det(p, q, r)'s, divided by z^3 for a pinhole.
+  c.spherical = periodic;
+  c.side = side;
+  c.columns = std::move(cols);
+  c.column_step = sa;
+  c.row_step = sb;
   c.chart_sign = sign_a * sign_b;
   c.lattice_sign = c.chart_sign * (periodic ? 1 : side);
   if (usable > 0 && static_cast<double>(off) > max_off * static_cast<double>(usable)) {
@@ -185,6 +237,13 @@ bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, doub
 }
 
 } // namespace
+
+Eigen::Vector2d GridChart::at(const Eigen::Vector3d& q, int u) const {
+  double a = 0, b = 0;
+  project(spherical ? Model::Spherical : Model::Pinhole, side, q, a, b);
+  return Eigen::Vector2d((columns[u] + wrapped(a - columns[u], spherical)) / column_step,
+                         b / row_step);
+}
 
 bool fitChart(const std::vector<Eigen::Vector3d>& q, int width, int height, double max_off_fraction,
               GridChart& chart, std::string& why) {

@@ -16,9 +16,9 @@ struct GridChart {
   const char* projection = ""; ///< "pinhole" or "spherical"
   /// Per pixel: usable, and close enough to its pixel's ray for the no-overlap argument.
   std::vector<char> on_grid;
-  /// Chart coordinates of each pixel, in units of the median column and row steps (NaN where
-  /// the pixel is not on the grid), for the hole filler's geometry.
-  std::vector<Eigen::Vector2d> chart;
+  /// Chart coordinates of an on-grid pixel at sensor-frame position `q` in column `u`, in units
+  /// of the median column and row steps, for the hole filler's geometry.
+  Eigen::Vector2d at(const Eigen::Vector3d& q, int u) const;
   /// Sign of det(p, q, r) (sensor frame) of a triangle whose pixels run counter-clockwise in
   /// (column, row) order, when it is not folded over in the chart.
   int lattice_sign = 1;
@@ -26,6 +26,12 @@ struct GridChart {
   int chart_sign = 1;
   std::size_t usable = 0;   ///< finite pixels
   std::size_t off_grid = 0; ///< usable pixels not on the grid
+
+  // The model, for at(): projection, side of a pinhole, column values and the median steps.
+  bool spherical = false;
+  int side = 1;
+  std::vector<double> columns;
+  double column_step = 1, row_step = 1;
 };
 
 /// Fits a pinhole, else a spherical model to the pixels' sensor-frame positions `q` (a

@@ -42,8 +42,14 @@ bool hasEdge(const GridMesh& mesh, int a, int b) {
 
 // Whether the loop bounds an empty hole: counter-clockwise in the chart (the outside of a part
 // runs clockwise) and with no vertex of the mesh inside.
+// Chart coordinates turned as (column, row) order turns.
+Eigen::Vector2d flipped(const Eigen::Vector2d& c, int sign) {
+  return Eigen::Vector2d(sign * c.x(), c.y());
+}
+
 bool emptyHole(const std::vector<int>& loop, const std::vector<Eigen::Vector2d>& xy,
-               const GridMesh& mesh, const std::vector<Eigen::Vector2d>& chart, int sign) {
+               const GridMesh& mesh, const std::vector<char>& used, const GridChart& chart,
+               const std::vector<Eigen::Vector3d>& q, int sign) {
   double area = 0;
   for (std::size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++)
     area += xy[j].x() * xy[i].y() - xy[i].x() * xy[j].y();
@@ -56,13 +62,11 @@ bool emptyHole(const std::vector<int>& loop, const std::vector<Eigen::Vector2d>&
     v0 = std::min(v0, p / w);
     v1 = std::max(v1, p / w);
   }
-  std::array<GridMesh::Incident, 8> list;
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
       const int p = v * w + u;
-      if (std::find(loop.begin(), loop.end(), p) != loop.end() || mesh.incident(p, list) == 0)
-        continue;
-      if (inPolygon(Eigen::Vector2d(sign * chart[p].x(), chart[p].y()), xy)) return false;
+      if (!used[p] || std::find(loop.begin(), loop.end(), p) != loop.end()) continue;
+      if (inPolygon(flipped(chart.at(q[p], u), sign), xy)) return false;
     }
   return true;
 }
@@ -103,14 +107,19 @@ bool clipEars(std::vector<int> poly, std::vector<Eigen::Vector2d> xy,
 
 } // namespace
 
-std::vector<std::vector<int>> gridLoops(const GridMesh& mesh) {
+std::vector<std::vector<int>> gridLoops(const GridMesh& mesh, std::vector<char>& used) {
   const int n = mesh.width() * mesh.height();
   std::vector<int> next(n, -1);
+  used.assign(n, 1);
   std::array<GridMesh::Incident, 8> list;
   const int w = mesh.width();
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) private(list)
+#endif
   for (int p = 0; p < n; ++p) {
     if (mesh.inside(p % w, p / w)) continue;
     const int count = mesh.incident(p, list);
+    used[p] = count > 0;
     for (int i = 0; i < count; ++i) {
       bool glued = false;
       for (int j = 0; j < count && !glued; ++j) glued = list[j].out == list[i].in;
@@ -134,23 +143,34 @@ std::vector<std::vector<int>> gridLoops(const GridMesh& mesh) {
 
 std::vector<std::array<int, 3>> closeGridHoles(const std::vector<Eigen::Vector3d>& q,
                                                const GridChart& chart, const GridTriangleRule& rule,
-                                               const GridMesh& mesh, int max_edges,
+                                               const GridMesh& mesh, const std::vector<char>& used,
+                                               int max_edges,
                                                std::vector<std::vector<int>>& loops) {
+  const int sign = chart.chart_sign; // (sign x, y) turns as (column, row) does
+  const int count = static_cast<int>(loops.size());
+  // Holes are apart from each other, so each is closed on its own; the results are taken in
+  // loop order, whatever the threads.
+  std::vector<std::vector<std::array<int, 3>>> ears(count);
+  std::vector<char> closed(count, 0);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 64)
+#endif
+  for (int l = 0; l < count; ++l) {
+    const std::vector<int>& loop = loops[l];
+    if (static_cast<int>(loop.size()) > max_edges || loop.size() < 3) continue;
+    std::vector<Eigen::Vector2d> xy(loop.size());
+    for (std::size_t i = 0; i < loop.size(); ++i)
+      xy[i] = flipped(chart.at(q[loop[i]], loop[i] % mesh.width()), sign);
+    closed[l] = emptyHole(loop, xy, mesh, used, chart, q, sign) &&
+                clipEars(loop, xy, q, rule, mesh, ears[l]);
+  }
   std::vector<std::array<int, 3>> made;
   std::vector<std::vector<int>> open;
-  const int sign = chart.chart_sign; // (sign x, y) turns as (column, row) does
-  for (auto& loop : loops) {
-    bool closed = false;
-    if (static_cast<int>(loop.size()) <= max_edges && loop.size() >= 3) {
-      std::vector<Eigen::Vector2d> xy(loop.size());
-      for (std::size_t i = 0; i < loop.size(); ++i)
-        xy[i] = Eigen::Vector2d(sign * chart.chart[loop[i]].x(), chart.chart[loop[i]].y());
-      std::vector<std::array<int, 3>> ears;
-      closed =
-          emptyHole(loop, xy, mesh, chart.chart, sign) && clipEars(loop, xy, q, rule, mesh, ears);
-      if (closed) made.insert(made.end(), ears.begin(), ears.end());
-    }
-    if (!closed) open.push_back(std::move(loop));
+  for (int l = 0; l < count; ++l) {
+    if (closed[l])
+      made.insert(made.end(), ears[l].begin(), ears[l].end());
+    else
+      open.push_back(std::move(loops[l]));
   }
   loops = std::move(open);
   return made;

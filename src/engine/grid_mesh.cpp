@@ -44,10 +44,10 @@ bool GridTriangleRule::shapeAdmitted(const Eigen::Vector3d& p, const Eigen::Vect
   const Eigen::Vector3d n = pq.cross(pr);
   // det(p, q, r), from edge vectors so that a small triangle far from the sensor keeps its sign.
   if (!(p.dot(n) * sign_ > 0)) return false; // folded over (or edge-on) as seen from the sensor
-  // The smallest angle lies between the two longest edges: sin^2 = |n|^2 / (l1^2 l2^2).
-  double l[3] = {pq.squaredNorm(), pr.squaredNorm(), qr.squaredNorm()};
-  std::sort(l, l + 3);
-  return n.squaredNorm() >= sin2_min_angle_ * l[1] * l[2];
+  // The smallest angle lies between the two longest edges: sin^2 = |n|^2 / (l1^2 l2^2), and
+  // l1^2 l2^2 is the product of all three over the shortest.
+  const double a = pq.squaredNorm(), b = pr.squaredNorm(), c = qr.squaredNorm();
+  return n.squaredNorm() * std::min(a, std::min(b, c)) >= sin2_min_angle_ * a * b * c;
 }
 
 GridMesh::GridMesh(int width, int height)
@@ -69,14 +69,18 @@ void GridMesh::setCell(int cell, bool split_ad, bool first, bool second) {
 int GridMesh::incident(int p, std::array<Incident, 8>& list) const {
   const int x = p % w_, y = p / w_;
   int count = 0;
-  for (int dy = -1; dy <= 0; ++dy)
-    for (int dx = -1; dx <= 0; ++dx) {
-      const int u = x + dx, v = y + dy;
-      if (u < 0 || v < 0 || u >= w_ - 1 || v >= h_ - 1) continue;
+  for (int v = std::max(0, y - 1); v <= std::min(y, h_ - 2); ++v)
+    for (int u = std::max(0, x - 1); u <= std::min(x, w_ - 2); ++u) {
       const int cell = cellAt(u, v);
+      const std::uint8_t bits = bits_[cell];
+      if (!(bits & 3)) continue;
+      const int a = v * w_ + u, b = a + 1, c = a + w_, d = c + 1;
+      const bool ad = !(bits & kSplitBC);
       for (int which = 0; which < 2; ++which) {
-        if (!has(cell, which)) continue;
-        const auto t = corners(cell, which);
+        if (!((bits >> which) & 1)) continue;
+        const std::array<int, 3> t =
+            ad ? (which == 0 ? std::array<int, 3>{a, b, d} : std::array<int, 3>{a, d, c})
+               : (which == 0 ? std::array<int, 3>{a, b, c} : std::array<int, 3>{b, d, c});
         for (int k = 0; k < 3; ++k)
           if (t[k] == p) list[count++] = {cell, which, t[(k + 1) % 3], t[(k + 2) % 3]};
       }
@@ -103,14 +107,22 @@ int GridMesh::fans(const std::array<Incident, 8>& list, int count, std::array<in
 
 std::size_t GridMesh::dropPinches() {
   const int n = w_ * h_;
-  std::deque<int> work;
+  // First the pinches there are, found in parallel (a pixel whose cells are all whole has one
+  // closed fan); then, in order, each of them and whatever dropping triangles pinches anew.
   std::vector<char> queued(n, 0);
-  // A pixel whose cells are all whole has one closed fan; only the others can pinch.
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+  for (int p = 0; p < n; ++p) {
+    if (inside(p % w_, p / w_)) continue;
+    std::array<Incident, 8> list;
+    std::array<int, 8> fan;
+    const int count = incident(p, list);
+    queued[p] = count >= 2 && fans(list, count, fan) >= 2;
+  }
+  std::deque<int> work;
   for (int p = 0; p < n; ++p)
-    if (!inside(p % w_, p / w_)) {
-      queued[p] = 1;
-      work.push_back(p);
-    }
+    if (queued[p]) work.push_back(p);
   std::size_t dropped = 0;
   std::array<Incident, 8> list;
   std::array<int, 8> fan;
@@ -164,15 +176,20 @@ void makeCells(const std::vector<Eigen::Vector3d>& q, const std::vector<char>& o
       const bool ab = edge(ok_a, a, ok_b, b), bd = edge(ok_b, b, ok_d, d);
       const bool dc = edge(ok_d, d, ok_c, c), ca = edge(ok_c, c, ok_a, a);
       const bool ad = edge(ok_a, a, ok_d, d), bc = edge(ok_b, b, ok_c, c);
+      // The diagonal that keeps more triangles; on a tie the shorter, as a Delaunay flip would.
+      const bool ad_shorter = !(ok_a && ok_d && ok_b && ok_c) ||
+                              (q[a] - q[d]).squaredNorm() <= (q[b] - q[c]).squaredNorm();
       const bool ad0 = ab && bd && ad && rule.shapeAdmitted(q[a], q[b], q[d]);
       const bool ad1 = ad && dc && ca && rule.shapeAdmitted(q[a], q[d], q[c]);
-      const bool bc0 = ab && bc && ca && rule.shapeAdmitted(q[a], q[b], q[c]);
-      const bool bc1 = bd && dc && bc && rule.shapeAdmitted(q[b], q[d], q[c]);
-      const int n_ad = ad0 + ad1, n_bc = bc0 + bc1;
+      const int n_ad = ad0 + ad1;
+      bool bc0 = false, bc1 = false;
+      if (n_ad < 2 || !ad_shorter) { // else the a-d split wins whatever b-c gives
+        bc0 = ab && bc && ca && rule.shapeAdmitted(q[a], q[b], q[c]);
+        bc1 = bd && dc && bc && rule.shapeAdmitted(q[b], q[d], q[c]);
+      }
+      const int n_bc = bc0 + bc1;
       if (n_ad + n_bc == 0) continue;
-      // The diagonal that keeps more triangles; on a tie the shorter, as a Delaunay flip would.
-      const bool split_ad =
-          n_ad != n_bc ? n_ad > n_bc : (q[a] - q[d]).squaredNorm() <= (q[b] - q[c]).squaredNorm();
+      const bool split_ad = n_ad != n_bc ? n_ad > n_bc : ad_shorter;
       if (split_ad)
         mesh.setCell(cell, true, ad0, ad1);
       else

@@ -38,16 +38,11 @@ bool report(const EngineCallbacks& cb, std::size_t done, std::size_t total, std:
   return cb.progress(p);
 }
 
-// States, components and loops of the finished mesh, in the engine's terms.
-void describe(const detail::GridMesh& mesh, const std::vector<char>& usable, Result& r) {
+// States and components of the finished mesh, in the engine's terms.
+void describe(const std::vector<char>& used, const std::vector<char>& usable, Result& r) {
   const int n = static_cast<int>(usable.size());
-  std::array<detail::GridMesh::Incident, 8> list;
-  const int w = mesh.width();
-  for (int p = 0; p < n; ++p) {
-    if (!usable[p]) continue;
-    r.states[p] = mesh.inside(p % w, p / w) || mesh.incident(p, list) > 0 ? PointState::Fixed
-                                                                          : PointState::Free;
-  }
+  for (int p = 0; p < n; ++p)
+    if (usable[p]) r.states[p] = used[p] ? PointState::Fixed : PointState::Free;
   for (const auto& loop : r.boundary_loops)
     for (const int p : loop) r.states[p] = PointState::Boundary;
   r.components = detail::labelComponents(r.triangles, n, r.part_ids);
@@ -94,7 +89,10 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
   const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   std::vector<Eigen::Vector3d> q(n, nan);
   std::vector<char> usable(n, 0);
-  std::size_t total = 0;
+  long long finite = 0;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) reduction(+ : finite)
+#endif
   for (int p = 0; p < n; ++p) {
     if (!usablePosition(in.points[p])) continue;
     const Eigen::Vector3d s = to_sensor * (in.points[p] - in.sensor_origin);
@@ -102,8 +100,9 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     q[p] = s;
     usable[p] = 1;
     r.states[p] = PointState::Free;
-    ++total;
+    ++finite;
   }
+  const std::size_t total = static_cast<std::size_t>(finite);
   if (total < 3) {
     r.message = "fewer than three finite points";
     return r;
@@ -137,11 +136,13 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
   r.times.growth = since(t0);
 
   t0 = Clock::now();
-  r.boundary_loops = detail::gridLoops(mesh);
+  std::vector<char> used;
+  r.boundary_loops = detail::gridLoops(mesh, used);
   std::vector<std::array<int, 3>> closed;
   const std::size_t open_loops = r.boundary_loops.size();
   if (!r.cancelled)
-    closed = detail::closeGridHoles(q, chart, rule, mesh, params.max_hole_edges, r.boundary_loops);
+    closed =
+        detail::closeGridHoles(q, chart, rule, mesh, used, params.max_hole_edges, r.boundary_loops);
   r.times.holes = since(t0);
 
   t0 = Clock::now();
@@ -157,7 +158,7 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     for (auto& t : r.triangles) std::swap(t[1], t[2]);
     for (auto& loop : r.boundary_loops) std::reverse(loop.begin() + 1, loop.end());
   }
-  describe(mesh, usable, r);
+  describe(used, usable, r);
   r.mean_spacing = medianEdge(r.triangles, q);
   if (cb.observer) {
     for (const auto& t : r.triangles) cb.observer->triangle(t, -1, -1);

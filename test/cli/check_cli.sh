@@ -119,5 +119,47 @@ else
   fail=1
 fi
 
+# Organized clouds: the bundled RGB-D frame on its grid, and a small ASCII depth image (a plane
+# with a missing pixel, seen by a pinhole at the origin) for the modes and the viewpoint.
+frames="$data/../../data"
+if ! "$prog" "$frames/office1.pcd" "$tmp/office.ply" -q -json | python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+assert r["method"] == "grid" and r["projection"] == "pinhole" and r["off_grid"] == 0, r
+assert r["triangles"] > 400000 and r["boundary_loops"] < 46, r
+print("ok: organized frame on the grid,", r["triangles"], "triangles,", r["boundary_loops"], "loops")'; then
+  fail=1
+fi
+if out=$("$checker" "$tmp/office.ply") && grep -q "clean=1" <<<"$out"; then
+  echo "ok: organized mesh clean"
+else
+  echo "FAIL: organized mesh: $out"
+  fail=1
+fi
+python3 - "$tmp/depth.pcd" <<'PY'
+import sys
+w, h, f = 40, 30, 35.0
+rows = []
+for v in range(h):
+    for u in range(w):
+        z = 2.0 + 0.01 * u + 0.02 * v
+        if (u, v) == (20, 15):
+            rows.append("nan nan nan")
+        else:
+            rows.append("%.9g %.9g %.9g" % ((u - 19.5) / f * z, (v - 14.5) / f * z, z))
+with open(sys.argv[1], "w") as out:
+    out.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n")
+    out.write("WIDTH %d\nHEIGHT %d\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA ascii\n" % (w, h, w * h))
+    out.write("\n".join(rows) + "\n")
+PY
+expect 0 "Method: *grid (pinhole" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q
+expect 0 "Boundary loops: *1$" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q
+expect 0 "Method: *growth" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q -grid never
+expect 0 "region growing" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q -viewpoint 5,0,0
+expect 1 "not an image" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q -viewpoint 5,0,0 -grid always
+expect 2 "auto" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -grid sometimes
+expect 2 "depth jump" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -depth_jump 2
+expect 2 "max_edge" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -max_edge 1,2,3,4
+
 [ "$fail" -eq 0 ] && echo "cli: all checks passed"
 exit "$fail"

@@ -96,18 +96,21 @@ template <typename PointInT> bool pcl::ImprovedIPD<PointInT>::prepare() {
     return false;
   }
   usable_.reserve(indices_->size());
-  std::size_t invalid = 0;
+  std::size_t invalid = 0, non_finite = 0;
   for (const auto idx : *indices_) {
-    if (idx < 0 || static_cast<std::size_t>(idx) >= input_->size() ||
-        !pcl::isXYZFinite((*input_)[idx]))
+    if (idx < 0 || static_cast<std::size_t>(idx) >= input_->size())
       ++invalid;
+    else if (!pcl::isXYZFinite((*input_)[idx]))
+      ++non_finite;
     else
       usable_.push_back(idx);
   }
   if (invalid > 0)
-    PCL_WARN("[pcl::%s::reconstruct] %zu points with non-finite coordinates or invalid indices "
-             "were ignored.\n",
-             name, invalid);
+    PCL_WARN("[pcl::%s::reconstruct] %zu invalid indices were ignored.\n", name, invalid);
+  // In an image, a pixel without a return is a hole, not a fault of the input.
+  if (non_finite > 0 && !input_->isOrganized())
+    PCL_WARN("[pcl::%s::reconstruct] %zu points with non-finite coordinates were ignored.\n", name,
+             non_finite);
   if (usable_.size() < 3) {
     PCL_ERROR("[pcl::%s::reconstruct] Need at least 3 finite points, got %zu.\n", name,
               usable_.size());

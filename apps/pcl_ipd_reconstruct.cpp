@@ -91,6 +91,7 @@ struct Options {
   bool compare = false;         ///< time a full run on the same points after every step too
   std::uint64_t max_memory = 0; ///< > 0: mesh in tiles within this many bytes
   bool has_viewpoint = false;   ///< -viewpoint: the sensor's origin, overriding the file's
+  bool sensor = false;          ///< -sensor: unorganized too is one scan, seen from there
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   bool ascii = false;
   bool json = false;
@@ -111,7 +112,10 @@ void printUsage(std::FILE* out, const char* program) {
       "Options:\n"
       "%s"
       "  -viewpoint x,y,z      the sensor's origin (default: the PCD's VIEWPOINT, else\n"
-      "                        0,0,0); organized clouds are seen from it\n"
+      "                        0,0,0); organized clouds are seen from it, and an\n"
+      "                        unorganized one is taken for one scan from there: its\n"
+      "                        triangles are turned to face it\n"
+      "  -sensor               an unorganized cloud is one scan from the PCD's VIEWPOINT\n"
       "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
       " VTK binary)\n"
       "  -json                 print the report as one JSON object on stdout\n"
@@ -176,6 +180,8 @@ Options parseArguments(int argc, char** argv) {
       if (o.slices < 2 || o.slices > 1000) throw UsageError{"-slices must be in [2, 1000]"};
     } else if (arg == "-compare") {
       o.compare = true;
+    } else if (arg == "-sensor") {
+      o.sensor = true;
     } else if (arg == "-viewpoint") {
       o.viewpoint = pcl_ipd_cli::parseVector(arg, value(), false);
       o.has_viewpoint = true;
@@ -453,6 +459,9 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p,
             jsonNumber(p.up.z()) + "]";
   params += std::string(",\"use_input_normals\":") + (p.use_input_normals ? "true" : "false");
   params += ",\"block_points\":" + std::to_string(p.block_points);
+  if (p.use_viewpoint)
+    params += ",\"viewpoint\":[" + jsonNumber(p.viewpoint.x()) + "," + jsonNumber(p.viewpoint.y()) +
+              "," + jsonNumber(p.viewpoint.z()) + "]";
   params += ",\"grid\":" + jsonString(p.grid_mode == pcl_ipd::GridMode::Auto     ? "auto"
                                       : p.grid_mode == pcl_ipd::GridMode::Always ? "always"
                                                                                  : "never");
@@ -803,6 +812,15 @@ int run(const Options& o) {
   // With normals the engine can orient seeds by them.
   std::vector<Eigen::Vector3d> points, normals;
   const bool use_normals = layout.hasNormals() && o.params.use_input_normals;
+  // A scan's sensor, for growth: given on the command line, or the file's with -sensor.
+  pcl_ipd::Parameters params = o.params;
+  if (o.has_viewpoint || o.sensor) {
+    params.use_viewpoint = true;
+    params.viewpoint = o.has_viewpoint
+                           ? o.viewpoint
+                           : Eigen::Vector3d(info.viewpoint.origin[0], info.viewpoint.origin[1],
+                                             info.viewpoint.origin[2]);
+  }
   pcl_ipd_cli::toPoints(cloud, layout, points, use_normals ? &normals : nullptr);
   r.points_finite = static_cast<std::size_t>(
       std::count_if(points.begin(), points.end(), [](const auto& p) { return p.allFinite(); }));
@@ -842,7 +860,7 @@ int run(const Options& o) {
       before = step.points;
       pcl::console::TicToc clock;
       clock.tic();
-      outcome = reconstruct(in, normals, o.params, bar, mesh);
+      outcome = reconstruct(in, normals, params, bar, mesh);
       step.seconds = clock.toc() / 1000.0;
       step.triangles = outcome.polygons.size();
       step.loops = outcome.loops;
@@ -851,7 +869,7 @@ int run(const Options& o) {
       if (o.compare && !outcome.cancelled && !g_interrupted.load()) {
         clock.tic();
         ProgressBar quiet(false);
-        const Outcome full = reconstruct(in, normals, o.params, quiet);
+        const Outcome full = reconstruct(in, normals, params, quiet);
         step.full_seconds = clock.toc() / 1000.0;
         step.full_loops = full.loops;
         step.full_components = full.components;
@@ -871,9 +889,9 @@ int run(const Options& o) {
       pcl_ipd_cli::Viewpoint pose = info.viewpoint;
       if (o.has_viewpoint) std::copy(o.viewpoint.data(), o.viewpoint.data() + 3, pose.origin);
       outcome = reconstructGrid(points, static_cast<int>(cloud.width),
-                                static_cast<int>(cloud.height), pose, o.params, bar, grow);
+                                static_cast<int>(cloud.height), pose, params, bar, grow);
     }
-    if (grow) outcome = reconstruct(points, normals, o.params, bar);
+    if (grow) outcome = reconstruct(points, normals, params, bar);
   }
   points = {};
   normals = {};
@@ -909,7 +927,7 @@ int run(const Options& o) {
   r.total_seconds = total.toc() / 1000.0;
 
   if (o.json) {
-    printJson(r, outcome, o.params, steps);
+    printJson(r, outcome, params, steps);
   } else {
     if (!steps.empty()) printSteps(steps);
     printText(r, outcome);

@@ -19,7 +19,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -327,6 +329,67 @@ TEST(Organized, RgbdFramesAgainstOrganizedFastMesh) {
         << "ours: " << m.summary() << "\nOFM: " << o.summary();
     EXPECT_GE(m.vertices_used, static_cast<std::size_t>(0.999 * o.vertices_used));
   }
+}
+
+} // namespace
+
+namespace {
+
+// Unorganized scans with a viewpoint (issue 12, part 2): every component is turned to face the
+// sensor, and nothing else changes. Flattened simulated scans, so the ground truth is known.
+TEST(Viewpoint, UnorganizedScansFaceTheirSensor) {
+  ScanFaults noisy;
+  noisy.range_noise = 0.001;
+  noisy.dropout = 0.02;
+  const Eigen::Vector3d shift(3.0, -1.0, 2.0);
+  for (const bool lidar : {false, true})
+    for (const ScanFaults& f : {ScanFaults{}, noisy}) {
+      SCOPED_TRACE(std::string(lidar ? "lidar" : "depth camera") +
+                   (f.dropout > 0 ? ", noisy" : ""));
+      const ImageScan s = lidar ? pcl_ipd_test::lidarRangeImage(32, 512, 4, f)
+                                : pcl_ipd_test::depthCameraScan(160, 120, 4, f);
+      Cloud::Ptr c(new Cloud);
+      for (const auto& p : s.points)
+        if (p.allFinite()) {
+          pcl::PointXYZ q;
+          q.getVector3fMap() = (p + shift).cast<float>();
+          c->push_back(q);
+        }
+      c->sensor_origin_ = Eigen::Vector4f(shift.x(), shift.y(), shift.z(), 0.0f);
+      const GridRun plain = mesh<pcl::PointXYZ>(c);
+      pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+      ipd.setInputCloud(c);
+      ipd.setUseSensorOrigin(true);
+      std::vector<pcl::Vertices> polygons;
+      ipd.reconstruct(polygons);
+      ASSERT_EQ(polygons.size(), plain.polygons.size());
+      GridRun seen = plain;
+      seen.tris.clear();
+      for (const auto& v : polygons)
+        seen.tris.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
+                             static_cast<int>(v.vertices[2])});
+      // The same triangles, some turned over as whole components.
+      for (std::size_t t = 0; t < seen.tris.size(); ++t) {
+        auto a = seen.tris[t], b = plain.tris[t];
+        std::sort(a.begin(), a.end());
+        std::sort(b.begin(), b.end());
+        ASSERT_EQ(a, b);
+      }
+      const MeshReport m = checkMesh(seen.pts, seen.tris, false);
+      EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+      EXPECT_EQ(m.boundary_loops, ipd.getBoundaryLoops().size());
+      // Loops still run along the front: the triangle on each loop edge s -> t traverses t -> s.
+      std::set<std::pair<int, int>> directed;
+      for (const auto& t : seen.tris)
+        for (int k = 0; k < 3; ++k) directed.insert({t[k], t[(k + 1) % 3]});
+      for (const auto& loop : ipd.getBoundaryLoops())
+        for (std::size_t i = 0; i < loop.size(); ++i)
+          ASSERT_TRUE(directed.count({loop[(i + 1) % loop.size()], loop[i]}));
+      const double away = static_cast<double>(facingAway(seen, shift)) / seen.tris.size();
+      EXPECT_LT(away, f.dropout > 0 ? 0.03 : 0.001);
+      // Without the viewpoint a component faces whichever way its seed did.
+      EXPECT_GT(static_cast<double>(facingAway(plain, shift)) / plain.tris.size(), 0.2);
+    }
 }
 
 } // namespace

@@ -135,6 +135,22 @@ public:
     params_.max_edge_length = {a, b, c};
   }
 
+  /** \brief The points are one scan seen from `viewpoint`: each component of the mesh is turned
+   * to face it (pcl_ipd::Parameters::use_viewpoint). Not for clouds merged from several
+   * views. */
+  void setViewpoint(const Eigen::Vector3d& viewpoint) {
+    params_.use_viewpoint = true;
+    params_.viewpoint = viewpoint;
+  }
+  /** \brief As setViewpoint(), from the input cloud's sensor_origin_ at each reconstruct(). */
+  void setUseSensorOrigin(bool use) { use_sensor_origin_ = use; }
+  bool getUseSensorOrigin() const { return use_sensor_origin_; }
+  /** \brief No viewpoint (the default): an unorganized cloud may come from many views. */
+  void unsetViewpoint() {
+    params_.use_viewpoint = false;
+    use_sensor_origin_ = false;
+  }
+
   /** \brief All parameters at once. */
   void setParameters(const pcl_ipd::Parameters& params) { params_ = params; }
   const pcl_ipd::Parameters& getParameters() const { return params_; }
@@ -234,6 +250,7 @@ private:
   std::shared_ptr<pcl_ipd::GrowthObserver> observer_;
   std::vector<pcl::Vertices> initial_polygons_;
   bool initial_trusted_ = false;
+  bool use_sensor_origin_ = false;
   bool init_failed_ = false; ///< the last run's initCompute() failed
 
   pcl::Indices usable_; ///< cloud indices of the finite points among indices_

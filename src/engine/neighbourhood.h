@@ -42,6 +42,9 @@ struct PreparedCloud {
   std::size_t duplicates = 0;
   double spacing = 0; ///< median nearest-neighbour distance in input units
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  /// Parameters::viewpoint in working units, when it is used.
+  bool has_viewpoint = false;
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
 
   const int* neighbours(int p) const { return knn.data() + static_cast<std::size_t>(p) * k; }
   int neighbourCount(int p) const { return knn_count[p]; }

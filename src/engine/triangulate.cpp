@@ -8,6 +8,8 @@
 #include "engine/neighbourhood.h"
 #include "engine/spatial_order.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #ifdef __GLIBC__
@@ -54,6 +56,35 @@ void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mes
   }
 }
 
+// A scan's surface faces its sensor. Growth orients each component from its seed (§2), which
+// on a scan may face either way; a whole component turned over stays consistently oriented.
+// Components holding given triangles keep them as they are.
+void faceViewpoint(const detail::PreparedCloud& c, std::size_t given, GrowthObserver* observer,
+                   Result& r) {
+  std::vector<double> vote(r.components, 0.0);
+  std::vector<char> fixed(r.components, 0);
+  for (std::size_t t = 0; t < r.triangles.size(); ++t) {
+    const auto& tri = r.triangles[t];
+    const int part = r.part_ids[tri[0]];
+    const Eigen::Vector3d& a = c.pos[tri[0]];
+    const Eigen::Vector3d n = (c.pos[tri[1]] - a).cross(c.pos[tri[2]] - a);
+    const Eigen::Vector3d ray = c.viewpoint - (a + c.pos[tri[1]] + c.pos[tri[2]]) / 3.0;
+    const double len = ray.norm();
+    if (len > 0) vote[part] += n.dot(ray) / len; // area times the cosine
+    if (t < given) fixed[part] = 1;
+  }
+  std::vector<char> flip(r.components, 0);
+  for (int p = 0; p < r.components; ++p) flip[p] = vote[p] < 0 && !fixed[p];
+  for (auto& tri : r.triangles) {
+    if (!flip[r.part_ids[tri[0]]]) continue;
+    if (observer) observer->removed(tri);
+    std::swap(tri[1], tri[2]);
+    if (observer) observer->triangle(tri, -1, -1);
+  }
+  for (auto& loop : r.boundary_loops)
+    if (!loop.empty() && flip[r.part_ids[loop[0]]]) std::reverse(loop.begin() + 1, loop.end());
+}
+
 } // namespace
 
 std::string validateParameters(const Parameters& p) {
@@ -88,6 +119,8 @@ std::string validateParameters(const Parameters& p) {
         << p.block_points << ")";
   else if (!p.up.allFinite() || !(p.up.stableNorm() > 0))
     why << "up axis must be a finite non-zero vector";
+  else if (!p.viewpoint.allFinite() || (p.viewpoint.array().abs() > kMaxCoordinate).any())
+    why << "viewpoint must be finite";
   else if (p.grid_mode != GridMode::Auto && p.grid_mode != GridMode::Always &&
            p.grid_mode != GridMode::Never)
     why << "unknown grid mode " << static_cast<int>(p.grid_mode);
@@ -123,6 +156,10 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
   r.mean_spacing = cloud.spacing;
+  if (prepared && p.use_viewpoint) {
+    cloud.has_viewpoint = true;
+    cloud.viewpoint = (p.viewpoint - cloud.centre) / cloud.spacing; // working units, as pos
+  }
   r.times.preparation = since(t0);
   if (cancelled) {
     r.cancelled = true;
@@ -239,6 +276,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   r.components =
       detail::labelComponents(r.triangles, static_cast<int>(r.states.size()), r.part_ids);
   r.boundary_loops = detail::frontLoops(mesh);
+  if (cloud.has_viewpoint) faceViewpoint(cloud, given.size(), callbacks.observer, r);
   r.times.output = since(t0);
 
   r.ok = !r.triangles.empty();

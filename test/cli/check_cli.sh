@@ -157,6 +157,13 @@ expect 0 "Boundary loops: *1$" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q
 expect 0 "Method: *growth" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q -grid never
 expect 0 "region growing" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q -viewpoint 5,0,0
 expect 1 "not an image" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -q -viewpoint 5,0,0 -grid always
+if ! "$prog" "$data/bun0.pcd" "$tmp/vp.ply" -q -json -viewpoint 0,0,1 | python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+assert r["method"] == "growth" and r["parameters"]["viewpoint"] == [0, 0, 1], r
+print("ok: unorganized scan with a viewpoint")'; then
+  fail=1
+fi
 expect 2 "auto" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -grid sometimes
 expect 2 "depth jump" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -depth_jump 2
 expect 2 "max_edge" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -max_edge 1,2,3,4

@@ -108,6 +108,12 @@ struct Parameters {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   /// When normals are supplied, use them to orient seed triangles.
   bool use_input_normals = true;
+  /// The points are one scan, seen from `viewpoint` (in their frame): each component of the mesh
+  /// is turned to face it (docs/algorithm.md §6). Off by default: a cloud merged from several
+  /// views has no one viewpoint. Organized clouds on their grid always face their sensor; this
+  /// is for unorganized scans.
+  bool use_viewpoint = false;
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   /// Clouds of at least 1.5 times this many usable points are cut into blocks of about this many
   /// (along the points' Morton order), grown on their own in parallel (OpenMP threads) and
   /// joined by growth resumed from their meshes (docs/algorithm.md §8). The blocks depend on

@@ -214,8 +214,13 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     }
   }
 
+  pcl_ipd::Parameters params = params_;
+  if (use_sensor_origin_) {
+    params.use_viewpoint = true;
+    params.viewpoint = input_->sensor_origin_.template head<3>().template cast<double>();
+  }
   pcl_ipd::Result result =
-      pcl_ipd::resumeFromMesh(points, normals, given, params_, callbacks, search);
+      pcl_ipd::resumeFromMesh(points, normals, given, params, callbacks, search);
   given = pcl_ipd::GivenMesh();
   points = std::vector<Eigen::Vector3d>();
   normals = std::vector<Eigen::Vector3d>();

@@ -110,4 +110,10 @@ if(PCL_IPD_FUZZ)
   add_subdirectory(test/fuzz/libfuzzer)
 endif()
 
+# The Python package (python/): on by default where Debian's pybind11 is installed; not in
+# sanitizer builds, whose runtime the interpreter would have to preload.
+if(NOT PCL_IPD_SANITIZE AND NOT PCL_IPD_FUZZ)
+  add_subdirectory(python)
+endif()
+
 include(PclIpdInstall)

@@ -18,10 +18,14 @@
   <depend>eigen</depend>
   <depend>boost</depend>
   <depend>libvtk</depend>
+  <!-- The Python package (python/): bindings built with pybind11, NumPy arrays in and out. -->
+  <build_depend>pybind11-dev</build_depend>
+  <depend>python3-numpy</depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>python3</test_depend>
   <test_depend>xvfb</test_depend>
+  <test_depend>python3-pytest</test_depend>
 
   <export>
     <build_type>cmake</build_type>

@@ -25,6 +25,18 @@ ln -s "$repo" "$ws/src/pcl_ipd"
 cd "$ws"
 colcon build --cmake-args -DCMAKE_BUILD_TYPE=Release \
   -DPCL_IPD_BUILD_BENCH=OFF > "$ws/build.log" 2>&1 || { tail -40 "$ws/build.log"; exit 1; }
+# The Python package is installed with it, and colcon's environment puts it on the path.
+(
+  set +u
+  # shellcheck disable=SC1091
+  . "$ws/install/setup.sh"
+  cd /
+  /usr/bin/python3 -c "
+import numpy, pcl_ipd
+f, r = pcl_ipd.reconstruct(numpy.random.default_rng(1).normal(size=(500, 3)))
+assert r.ok and len(f) > 0, r
+print('packaging: import pcl_ipd from the colcon install:', len(f), 'faces,', pcl_ipd.__file__)"
+)
 colcon test --ctest-args -j"$(nproc)" > "$ws/test.log" 2>&1 || { tail -40 "$ws/test.log"; exit 1; }
 colcon test-result --all
 echo "packaging: colcon build, test and test-result passed"

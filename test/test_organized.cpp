@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -236,7 +237,58 @@ TEST(Organized, SameMeshEveryRunAndThreadCount) {
   omp_set_num_threads(threads);
   EXPECT_EQ(one.tris, two.tris);
   EXPECT_EQ(one.tris, a.tris);
+  EXPECT_EQ(one.states, two.states);
+  EXPECT_EQ(one.loops, two.loops);
 #endif
+}
+
+// Holes whose boundary runs straight along rows and columns: their ears must not be three pixels
+// of one row (edge-on to the sensor, and free to cross the mesh), whatever the rounding. Exact
+// doubles with random depths, as a reviewer's fuzzing found them.
+TEST(Organized, StraightHoleRimsAndExtremeScales) {
+  pcl_ipd::Parameters params;
+  params.max_hole_edges = 100;
+  params.grid_mode = pcl_ipd::GridMode::Always;
+  std::size_t closed = 0;
+  for (std::uint64_t seed = 1; seed <= 3000; ++seed) {
+    std::mt19937_64 rng(seed);
+    const auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    pcl_ipd::GridInput in;
+    in.width = 5 + static_cast<int>(rng() % 8);
+    in.height = 5 + static_cast<int>(rng() % 6);
+    const double amp = 0.2 + 2.0 * uniform();
+    for (int v = 0; v < in.height; ++v)
+      for (int u = 0; u < in.width; ++u) {
+        const double z = 1.0 + amp * uniform();
+        const bool hole = u >= 2 && u <= in.width - 3 && v >= 2 && v <= in.height - 3;
+        in.points.push_back(hole ? Eigen::Vector3d::Constant(NAN)
+                                 : Eigen::Vector3d(0.1 * u * z, 0.1 * v * z, z));
+      }
+    const pcl_ipd::Result r = pcl_ipd::triangulateGrid(in, params);
+    ASSERT_TRUE(r.ok) << r.message;
+    closed += r.holes_filled;
+    const MeshReport m = checkMesh(in.points, r.triangles);
+    ASSERT_TRUE(m.isCleanManifold()) << "seed " << seed << ": " << m.summary();
+  }
+  EXPECT_GT(closed, 0u);
+  // The same small image at every scale up to the engine's largest coordinates: the rule's
+  // products must neither overflow nor underflow.
+  const ImageScan s = pcl_ipd_test::depthCameraScan(40, 30, 3);
+  std::size_t reference = 0;
+  for (const double scale : {1e-100, 1e-20, 1.0, 1e20, 1e100, 1e140}) {
+    pcl_ipd::GridInput in;
+    in.width = s.width;
+    in.height = s.height;
+    for (const auto& p : s.points) in.points.push_back(p * scale);
+    const pcl_ipd::Result r = pcl_ipd::triangulateGrid(in, {});
+    SCOPED_TRACE(scale);
+    ASSERT_TRUE(r.ok) << r.message;
+    if (reference == 0) reference = r.triangles.size();
+    EXPECT_NEAR(static_cast<double>(r.triangles.size()), static_cast<double>(reference), 2.0);
+    // Checked on the unscaled points: the checker's own products would not survive 1e140.
+    const MeshReport m = checkMesh(s.points, r.triangles);
+    EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  }
 }
 
 TEST(Organized, ModesAndEdgeCases) {
@@ -282,14 +334,15 @@ TEST(Organized, ProgressAndCancel) {
   bool grid_stage = true;
   ipd.setProgressCallback([&](const pcl_ipd::Progress& p) {
     grid_stage = grid_stage && std::string(p.stage) == "grid";
-    return ++calls < 3; // cancel on the third report, part way through the rows
+    return ++calls < 2; // cancel on the second report, after the first 128 of 239 rows of cells
   });
   std::vector<pcl::Vertices> polygons;
   ipd.reconstruct(polygons);
   EXPECT_TRUE(grid_stage);
-  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(calls, 2);
   EXPECT_TRUE(ipd.wasCancelled());
   EXPECT_FALSE(polygons.empty());
+  for (const auto& v : polygons) EXPECT_LT(v.vertices[0], 130u * 320u); // the rows made
   Points pts(c->size());
   for (std::size_t p = 0; p < c->size(); ++p) pts[p] = (*c)[p].getVector3fMap().cast<double>();
   Triangles tris;

@@ -66,7 +66,7 @@ double wrapped(double x, bool periodic) {
 
 // Points sampled along a line for its median: enough for a robust one, few enough that the
 // model costs little beside the one pass that checks every point.
-constexpr int kLineSamples = 63;
+constexpr int kLineSamples = 31;
 
 // The median coordinate of each of `lines` lines (columns or rows) of `along` pixels, from
 // `value(pixel, out)` (false where a pixel has none), sampling about kLineSamples of each;
@@ -77,9 +77,6 @@ bool lineTable(int lines, int along, Pixel pixel, Value value, bool periodic,
                std::vector<double>& table) {
   table.assign(lines, kNaN);
   const int step = std::max(1, along / kLineSamples);
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static)
-#endif
   for (int l = 0; l < lines; ++l) {
     std::vector<double> v;
     v.reserve(along / step + 1);
@@ -153,9 +150,6 @@ bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, doub
   GridChart& c = fit.chart;
   c.projection = periodic ? "spherical" : "pinhole";
   long long usable = 0, ahead = 0;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) reduction(+ : usable, ahead)
-#endif
   for (int p = 0; p < n; ++p) {
     if (!q[p].allFinite()) continue;
     ++usable;
@@ -191,10 +185,54 @@ bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, doub
   const double d_min = wlo * hlo / std::hypot(wlo, hlo);
   const double gap = std::atan(std::min(hlo / whi, wlo / hhi));
   const double shortest = std::min(wlo, hlo);
-  const double tol = 0.8 * std::min(d_min, shortest * std::sin(gap / 2)) / (2 * std::sqrt(2.0));
+  double tol = 0.8 * std::min(d_min, shortest * std::sin(gap / 2)) / (2 * std::sqrt(2.0));
+  if (periodic) {
+    // Seen from the sensor a triangle's edges are great-circle arcs, which bow away from the
+    // straight chart edges by up to about sin(2 elevation) az_step^2 / (16 el_step) rows: the
+    // bow (twice that, to be safe) comes off the tolerance, and a grid too coarse for it is
+    // no chart.
+    double bow = 0;
+    for (const double el : rows)
+      bow = std::max(bow, std::abs(std::sin(2 * el)) * sa * sa / (8 * sb));
+    if (bow > tol / 2) {
+      fit.why = "its columns are too far apart for the rays' arcs to be taken for straight";
+      return false;
+    }
+    tol -= bow;
+  }
   // A sweep of more than a turn would put its last columns over its first.
   const double turn = 2 * kPi - 0.5 * sa;
   c.on_grid.assign(n, 0);
+  // Within tolerance of the pixel's ray. For a spherical image the angle to the column's
+  // half-plane and to the row's cone is compared through its sine, from per-line sines and
+  // cosines: no arc tangents in the one pass over every point.
+  std::vector<double> cos_col, sin_col, cos_row, sin_row;
+  if (periodic) {
+    for (const double a : cols) {
+      cos_col.push_back(std::cos(a));
+      sin_col.push_back(std::sin(a));
+    }
+    for (const double b : rows) {
+      cos_row.push_back(std::cos(b));
+      sin_row.push_back(std::sin(b));
+    }
+  }
+  const double sin_tol_a = std::sin(tol * sa), sin_tol_b = std::sin(tol * sb);
+  const double sin_max_elevation = std::sin(kMaxElevation);
+  const auto within = [&](const Eigen::Vector3d& x, int u, int v) {
+    if (!periodic) {
+      double a, b;
+      return project(m, side, x, a, b) && std::abs(a - cols[u]) <= tol * sa &&
+             std::abs(b - rows[v]) <= tol * sb;
+    }
+    const double rxy = std::hypot(x.x(), x.y()), r = std::hypot(rxy, x.z());
+    if (!(rxy > 0) || std::abs(x.z()) > sin_max_elevation * r) return false;
+    const double sin_a = (x.y() * cos_col[u] - x.x() * sin_col[u]) / rxy;
+    const double cos_a = (x.x() * cos_col[u] + x.y() * sin_col[u]) / rxy;
+    const double sin_b = (x.z() * cos_row[v] - rxy * sin_row[v]) / r;
+    const double cos_b = (rxy * cos_row[v] + x.z() * sin_row[v]) / r;
+    return cos_a > 0 && std::abs(sin_a) <= sin_tol_a && cos_b > 0 && std::abs(sin_b) <= sin_tol_b;
+  };
   long long off = 0;
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) reduction(+ : off)
@@ -202,14 +240,7 @@ bool fitModel(Model m, const std::vector<Eigen::Vector3d>& q, int w, int h, doub
   for (int p = 0; p < n; ++p) {
     if (!q[p].allFinite()) continue;
     const int u = p % w, v = p / w;
-    double a, b;
-    if (!project(m, side, q[p], a, b) || (periodic && std::abs(cols[u] - cols[0]) > turn)) {
-      ++off;
-      continue;
-    }
-    const double ca = cols[u] + wrapped(a - cols[u], periodic);
-    const double da = (ca - cols[u]) / sa, db = (b - rows[v]) / sb;
-    if (std::max(std::abs(da), std::abs(db)) > tol) {
+    if ((periodic && std::abs(cols[u] - cols[0]) > turn) || !within(q[p], u, v)) {
       ++off;
       continue;
     }

@@ -16,10 +16,29 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
   return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
 }
 
-// Inside or on triangle abc (counter-clockwise).
+// Relative margin of the chart's orientation tests: rounding must not make a triangle of three
+// pixels of one row count as turning either way.
+constexpr double kChartMargin = 1e-6;
+
+// Turning counter-clockwise by more than the margin.
+bool turnsLeft(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return cross(o, a, b) > kChartMargin * (a - o).norm() * (b - o).norm();
+}
+
+// Inside or on triangle abc (counter-clockwise), or within the margin of it.
 bool inTriangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                 const Eigen::Vector2d& c) {
-  return cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0;
+  const auto side = [&](const Eigen::Vector2d& s, const Eigen::Vector2d& t) {
+    return cross(s, t, p) >= -kChartMargin * (t - s).norm() * ((p - s).norm() + (t - s).norm());
+  };
+  return side(a, b) && side(b, c) && side(c, a);
+}
+
+// Three pixels that turn counter-clockwise on the pixel lattice itself (exact, in integers): a
+// hole's ear must, or it lies in the plane of one row or column of rays.
+bool latticeEar(int h, int i, int j, int w) {
+  const long long hu = h % w, hv = h / w, iu = i % w, iv = i / w, ju = j % w, jv = j / w;
+  return (iu - hu) * (jv - hv) - (iv - hv) * (ju - hu) > 0;
 }
 
 bool inPolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& poly) {
@@ -71,22 +90,30 @@ bool emptyHole(const std::vector<int>& loop, const std::vector<Eigen::Vector2d>&
   return true;
 }
 
-// Ear clipping, the best-shaped admitted ear first; false when some step finds none.
+// Ear clipping, the best-shaped admitted ear first; false when some step finds none. An ear
+// turns left on the lattice and in the chart, and holds none of the loop's vertices, those
+// clipped before included.
 bool clipEars(std::vector<int> poly, std::vector<Eigen::Vector2d> xy,
               const std::vector<Eigen::Vector3d>& q, const GridTriangleRule& rule,
               const GridMesh& mesh, std::vector<std::array<int, 3>>& out) {
+  const std::vector<int> all = poly;
+  const std::vector<Eigen::Vector2d> all_xy = xy;
+  const int w = mesh.width();
+  const auto earAt = [&](std::size_t h, std::size_t i, std::size_t j) {
+    if (!latticeEar(poly[h], poly[i], poly[j], w) || !turnsLeft(xy[h], xy[i], xy[j])) return false;
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (all[k] != poly[h] && all[k] != poly[i] && all[k] != poly[j] &&
+          inTriangle(all_xy[k], xy[h], xy[i], xy[j]))
+        return false;
+    return rule.admits(q[poly[h]], q[poly[i]], q[poly[j]]);
+  };
   while (poly.size() > 3) {
     const std::size_t m = poly.size();
     std::size_t best = m;
     double best_shape = -1;
     for (std::size_t i = 0; i < m; ++i) {
       const std::size_t h = (i + m - 1) % m, j = (i + 1) % m;
-      if (!(cross(xy[h], xy[i], xy[j]) > 0)) continue;
-      bool empty = true;
-      for (std::size_t k = 0; k < m && empty; ++k)
-        if (k != h && k != i && k != j && inTriangle(xy[k], xy[h], xy[i], xy[j])) empty = false;
-      if (!empty || hasEdge(mesh, poly[h], poly[j])) continue;
-      if (!rule.admits(q[poly[h]], q[poly[i]], q[poly[j]])) continue;
+      if (hasEdge(mesh, poly[h], poly[j]) || !earAt(h, i, j)) continue;
       const double shape = sinMinAngle(q[poly[h]], q[poly[i]], q[poly[j]]);
       if (shape > best_shape) {
         best_shape = shape;
@@ -99,8 +126,7 @@ bool clipEars(std::vector<int> poly, std::vector<Eigen::Vector2d> xy,
     poly.erase(poly.begin() + static_cast<std::ptrdiff_t>(best));
     xy.erase(xy.begin() + static_cast<std::ptrdiff_t>(best));
   }
-  if (!(cross(xy[0], xy[1], xy[2]) > 0) || !rule.admits(q[poly[0]], q[poly[1]], q[poly[2]]))
-    return false;
+  if (!earAt(0, 1, 2)) return false;
   out.push_back({poly[0], poly[1], poly[2]});
   return true;
 }

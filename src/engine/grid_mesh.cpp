@@ -14,9 +14,9 @@
 namespace pcl_ipd {
 namespace detail {
 
-GridTriangleRule::GridTriangleRule(const Parameters& params, int lattice_sign)
-    : cos_view_(std::cos(params.min_view_angle)), jump_(params.max_depth_jump),
-      max_edge_(params.max_edge_length),
+GridTriangleRule::GridTriangleRule(const Parameters& params, int lattice_sign, double range_scale)
+    : range_scale_(range_scale), cos_view_(std::cos(params.min_view_angle)),
+      jump_(params.max_depth_jump), max_edge_(params.max_edge_length),
       limit_edges_(params.max_edge_length[0] > 0 || params.max_edge_length[1] > 0 ||
                    params.max_edge_length[2] > 0),
       sin2_min_angle_(std::pow(std::sin(params.min_triangle_angle), 2)), sign_(lattice_sign) {}
@@ -33,21 +33,30 @@ bool GridTriangleRule::edgeAdmitted(const Eigen::Vector3d& p, const Eigen::Vecto
       !(e2 <= jump_ * jump_ * r2))
     return false;
   if (!limit_edges_) return e2 > 0;
-  const double r = std::sqrt(r2);
+  // The limit is in the input's units; the points are in units of range_scale_.
+  const double r = std::sqrt(r2) * range_scale_;
   const double limit = max_edge_[0] + r * (max_edge_[1] + r * max_edge_[2]);
-  return e2 > 0 && e2 <= limit * limit;
+  return e2 > 0 && std::sqrt(e2) * range_scale_ <= limit;
 }
 
 bool GridTriangleRule::shapeAdmitted(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
                                      const Eigen::Vector3d& r) const {
   const Eigen::Vector3d pq = q - p, pr = r - p, qr = r - q;
-  const Eigen::Vector3d n = pq.cross(pr);
-  // det(p, q, r), from edge vectors so that a small triangle far from the sensor keeps its sign.
-  if (!(p.dot(n) * sign_ > 0)) return false; // folded over (or edge-on) as seen from the sensor
-  // The smallest angle lies between the two longest edges: sin^2 = |n|^2 / (l1^2 l2^2), and
-  // l1^2 l2^2 is the product of all three over the shortest.
   const double a = pq.squaredNorm(), b = pr.squaredNorm(), c = qr.squaredNorm();
-  return n.squaredNorm() * std::min(a, std::min(b, c)) >= sin2_min_angle_ * a * b * c;
+  const double longest = std::max(a, std::max(b, c));
+  if (!(longest > 0)) return false;
+  const Eigen::Vector3d n = pq.cross(pr);
+  // det(p, q, r), from edge vectors so that a small triangle far from the sensor keeps its sign;
+  // folded over or edge-on as seen from the sensor (to within rounding) is out.
+  const double det = p.dot(n);
+  if (!(det * sign_ > 0) || !(det * det > kEdgeOn * p.squaredNorm() * n.squaredNorm()))
+    return false;
+  // The smallest angle lies between the two longest edges: sin^2 = |n|^2 / (l1^2 l2^2), and
+  // l1^2 l2^2 is the product of all three over the shortest; each over the longest, so that
+  // nothing overflows.
+  const double na = a / longest, nb = b / longest, nc = c / longest;
+  return n.squaredNorm() / longest / longest * std::min(na, std::min(nb, nc)) >=
+         sin2_min_angle_ * na * nb * nc;
 }
 
 GridMesh::GridMesh(int width, int height)

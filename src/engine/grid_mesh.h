@@ -18,8 +18,9 @@ namespace detail {
 /// and the triangles that close its holes both pass it.
 class GridTriangleRule {
 public:
-  /// `lattice_sign` as GridChart::lattice_sign.
-  GridTriangleRule(const Parameters& params, int lattice_sign);
+  /// `lattice_sign` as GridChart::lattice_sign; the points it is given are the sensor-frame
+  /// positions divided by `range_scale` (so that no product of coordinates overflows).
+  GridTriangleRule(const Parameters& params, int lattice_sign, double range_scale);
   /// p, q, r counter-clockwise in (column, row) order.
   bool admits(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) const {
     return edgeAdmitted(p, q) && edgeAdmitted(q, r) && edgeAdmitted(r, p) && shapeAdmitted(p, q, r);
@@ -31,6 +32,11 @@ public:
                      const Eigen::Vector3d& r) const;
 
 private:
+  /// A triangle this close to edge-on as seen from the sensor (cos^2 of the angle between its
+  /// normal and the ray) is taken for edge-on: rounding could give it either orientation.
+  static constexpr double kEdgeOn = 1e-18;
+
+  double range_scale_;
   double cos_view_;
   double jump_;
   std::array<double, 3> max_edge_;

@@ -26,7 +26,9 @@ double since(Clock::time_point t0) {
 // More off-grid points than this and the cloud is not taken for an image.
 constexpr double kMaxOffGrid = 0.02;
 // Rows of cells between two progress reports.
-constexpr int kRowChunk = 32;
+// Each chunk is one parallel region: few of them, since on a loaded machine every region waits
+// for its slowest thread.
+constexpr int kRowChunk = 128;
 
 bool report(const EngineCallbacks& cb, std::size_t done, std::size_t total, std::size_t tris) {
   if (!cb.progress) return true;
@@ -90,9 +92,6 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
   std::vector<Eigen::Vector3d> q(n, nan);
   std::vector<char> usable(n, 0);
   long long finite = 0;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) reduction(+ : finite)
-#endif
   for (int p = 0; p < n; ++p) {
     if (!usablePosition(in.points[p])) continue;
     const Eigen::Vector3d s = to_sensor * (in.points[p] - in.sensor_origin);
@@ -103,11 +102,18 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     ++finite;
   }
   const std::size_t total = static_cast<std::size_t>(finite);
+  // In units of the farthest point, so that the rule's products of coordinates cannot overflow.
+  double range_scale = 0;
+  for (int p = 0; p < n; ++p)
+    if (usable[p]) range_scale = std::max(range_scale, q[p].cwiseAbs().maxCoeff());
+  if (range_scale > 0)
+    for (int p = 0; p < n; ++p)
+      if (usable[p]) q[p] /= range_scale;
   if (total < 3) {
     r.message = "fewer than three finite points";
     return r;
   }
-  if (!report(cb, 0, total, 0)) {
+  if (!report(cb, 0, static_cast<std::size_t>(n), 0)) {
     r.cancelled = true;
     r.message = "cancelled";
     return r;
@@ -119,13 +125,13 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
   r.times.preparation = since(t0);
 
   t0 = Clock::now();
-  const detail::GridTriangleRule rule(params, chart.lattice_sign);
+  const detail::GridTriangleRule rule(params, chart.lattice_sign, range_scale);
   detail::GridMesh mesh(w, h);
   for (int row = 0; row + 1 < h; row += kRowChunk) {
     const int end = std::min(h - 1, row + kRowChunk);
     detail::makeCells(q, chart.on_grid, rule, row, end, mesh);
     // A cancel keeps the rows made: the repair below still makes them a valid mesh.
-    if (!report(cb, static_cast<std::size_t>(end) * w, total, 0)) {
+    if (!report(cb, static_cast<std::size_t>(end + 1) * w, static_cast<std::size_t>(n), 0)) {
       r.cancelled = true;
       r.message = "cancelled after " + std::to_string(end) + " of " + std::to_string(h - 1) +
                   " rows of cells";
@@ -159,7 +165,7 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     for (auto& loop : r.boundary_loops) std::reverse(loop.begin() + 1, loop.end());
   }
   describe(used, usable, r);
-  r.mean_spacing = medianEdge(r.triangles, q);
+  r.mean_spacing = medianEdge(r.triangles, q) * range_scale;
   if (cb.observer) {
     for (const auto& t : r.triangles) cb.observer->triangle(t, -1, -1);
     for (int c = 0; c < r.components; ++c) cb.observer->componentDone(c);

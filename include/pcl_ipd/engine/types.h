@@ -140,8 +140,8 @@ struct Parameters {
 /// \brief What a progress callback is told.
 struct Progress {
   const char* stage = ""; ///< "neighbours", "preparation", "growth", "holes"
-  std::size_t done = 0;   ///< points used so far (growth) or points processed (neighbours)
-  std::size_t total = 0;  ///< usable points
+  std::size_t done = 0;   ///< points used (growth), points processed (neighbours), pixels (grid)
+  std::size_t total = 0;  ///< usable points (pixels on the grid)
   std::size_t triangles = 0;
 };
 

@@ -231,6 +231,8 @@ template <typename PointInT>
 bool pcl::ImprovedIPD<PointInT>::runOnGrid(std::vector<pcl::Vertices>& polygons) {
   const std::string class_name = getClassName();
   const char* name = class_name.c_str();
+  // Pixels are the engine's int indices; an image with more is grown like any large cloud.
+  if (input_->size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) return false;
   pcl_ipd::GridInput grid;
   grid.width = static_cast<int>(input_->width);
   grid.height = static_cast<int>(input_->height);

@@ -54,8 +54,9 @@ bool GridTriangleRule::shapeAdmitted(const Eigen::Vector3d& p, const Eigen::Vect
   // The smallest angle lies between the two longest edges: sin^2 = |n|^2 / (l1^2 l2^2), and
   // l1^2 l2^2 is the product of all three over the shortest; each over the longest, so that
   // nothing overflows.
-  const double na = a / longest, nb = b / longest, nc = c / longest;
-  return n.squaredNorm() / longest / longest * std::min(na, std::min(nb, nc)) >=
+  const double inv = 1.0 / longest;
+  const double na = a * inv, nb = b * inv, nc = c * inv;
+  return n.squaredNorm() * inv * inv * std::min(na, std::min(nb, nc)) >=
          sin2_min_angle_ * na * nb * nc;
 }
 

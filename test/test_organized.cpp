@@ -318,6 +318,20 @@ TEST(Organized, ModesAndEdgeCases) {
   EXPECT_FALSE(cut.summary.ok);
   EXPECT_NE(cut.summary.message.find("no triangle"), std::string::npos) << cut.summary.message;
 
+  // A sensor pose that is no pose: an error saying so. A tiny quaternion is a rotation all the
+  // same.
+  pcl_ipd::GridInput posed;
+  posed.width = s.width;
+  posed.height = s.height;
+  posed.points = s.points;
+  posed.sensor_origin = Eigen::Vector3d(0, NAN, 0);
+  EXPECT_NE(pcl_ipd::triangulateGrid(posed, {}).message.find("sensor pose"), std::string::npos);
+  posed.sensor_origin.setZero();
+  posed.sensor_orientation = Eigen::Quaterniond(0, 0, 0, 0);
+  EXPECT_NE(pcl_ipd::triangulateGrid(posed, {}).message.find("sensor pose"), std::string::npos);
+  posed.sensor_orientation = Eigen::Quaterniond(1e-170, 0, 0, 0);
+  EXPECT_TRUE(pcl_ipd::triangulateGrid(posed, {}).ok);
+
   pcl_ipd::Parameters bad;
   bad.min_view_angle = 2.0;
   EXPECT_FALSE(mesh<pcl::PointXYZ>(toCloud(s), bad).summary.ok);

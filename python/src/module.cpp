@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -31,6 +32,9 @@ std::vector<Eigen::Vector3d> toPoints(const py::handle& obj, const char* what) {
   if (a.ndim() != 2 || a.shape(1) != 3)
     throw py::value_error(std::string(what) + " must have shape (N, 3), got " +
                           std::string(py::str(a.attr("shape"))));
+  // The engine indexes points with int: refuse more before allocating for them.
+  if (a.shape(0) > std::numeric_limits<int>::max())
+    throw py::value_error(std::string(what) + " has more rows than the engine can index");
   std::vector<Eigen::Vector3d> out(static_cast<std::size_t>(a.shape(0)));
   const auto read = [&](auto view) {
     for (py::ssize_t i = 0; i < view.shape(0); ++i)
@@ -47,64 +51,105 @@ std::vector<Eigen::Vector3d> toPoints(const py::handle& obj, const char* what) {
   return out;
 }
 
+// 3 finite numbers.
 Eigen::Vector3d toVector(const py::handle& obj, const char* what) {
-  const auto v = py::cast<std::vector<double>>(obj);
+  std::vector<double> v;
+  try {
+    v = py::cast<std::vector<double>>(obj);
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(what) + " must be 3 numbers");
+  }
   if (v.size() != 3) throw py::value_error(std::string(what) + " must have 3 numbers");
-  return Eigen::Vector3d(v[0], v[1], v[2]);
+  const Eigen::Vector3d x(v[0], v[1], v[2]);
+  if (!x.allFinite()) throw py::value_error(std::string(what) + " must be finite");
+  return x;
 }
 
-// Keyword options into Parameters; unknown names are an error, so that a typo is not ignored.
+// A real number, or a TypeError naming the option (pybind11 would take "3.5" for k, say).
+double number(const py::handle& v) {
+  if (!PyNumber_Check(v.ptr()) || PyBool_Check(v.ptr())) throw py::cast_error();
+  return py::cast<double>(v);
+}
+int integer(const py::handle& v) {
+  if (!PyIndex_Check(v.ptr()) || PyBool_Check(v.ptr())) throw py::cast_error();
+  const long long x = py::cast<long long>(v);
+  if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+    throw py::value_error("value " + std::to_string(x) + " is out of range");
+  return static_cast<int>(x);
+}
+bool flag(const py::handle& v) {
+  if (!PyBool_Check(v.ptr())) throw py::cast_error();
+  return v.ptr() == Py_True;
+}
+
+// One option into Parameters; py::cast_error for a value of the wrong type.
+void setOption(pcl_ipd::Parameters& p, const std::string& k, const py::handle& value) {
+  if (k == "k") {
+    p.k_nearest = integer(value);
+  } else if (k == "theta_deg") {
+    p.theta = number(value) * kDegree;
+  } else if (k == "energy") {
+    const std::string e = py::cast<std::string>(value);
+    if (e == "literal")
+      p.energy = pcl_ipd::EnergyMode::Literal;
+    else if (e == "half")
+      p.energy = pcl_ipd::EnergyMode::HalfAngle;
+    else
+      throw py::value_error("energy must be 'literal' or 'half', got '" + e + "'");
+  } else if (k == "min_angle_deg") {
+    p.min_triangle_angle = number(value) * kDegree;
+  } else if (k == "max_normal_deviation_deg") {
+    p.max_normal_deviation = number(value) * kDegree;
+  } else if (k == "preferred_max_fold_deg") {
+    p.preferred_max_fold = number(value) * kDegree;
+  } else if (k == "max_surface_deviation_deg") {
+    p.max_surface_deviation = number(value) * kDegree;
+  } else if (k == "retry_passes") {
+    p.retry_passes = integer(value);
+  } else if (k == "max_hole_edges") {
+    p.max_hole_edges = integer(value);
+  } else if (k == "min_tunnel_edges") {
+    p.min_tunnel_edges = integer(value);
+  } else if (k == "up") {
+    p.up = toVector(value, "up");
+  } else if (k == "use_input_normals") {
+    p.use_input_normals = flag(value);
+  } else if (k == "block_points") {
+    p.block_points = integer(value);
+  } else if (k == "viewpoint") {
+    p.use_viewpoint = true;
+    p.viewpoint = toVector(value, "viewpoint");
+  } else if (k == "min_view_angle_deg") {
+    p.min_view_angle = number(value) * kDegree;
+  } else if (k == "max_depth_jump") {
+    p.max_depth_jump = number(value);
+  } else if (k == "max_edge_length") {
+    // a, (a, b) or (a, b, c): no edge longer than a + b r + c r^2
+    std::vector<double> v;
+    if (PyNumber_Check(value.ptr()))
+      v.push_back(number(value));
+    else
+      for (const auto& x : py::cast<py::sequence>(value)) v.push_back(number(x));
+    if (v.empty() || v.size() > 3)
+      throw py::value_error("max_edge_length must be a, (a, b) or (a, b, c)");
+    for (std::size_t i = 0; i < 3; ++i) p.max_edge_length[i] = i < v.size() ? v[i] : 0.0;
+  } else {
+    throw py::type_error("unknown option '" + k + "'");
+  }
+}
+
+// Keyword options into Parameters; unknown names are an error, so that a typo is not ignored,
+// and a value of the wrong type is a TypeError naming the option.
 pcl_ipd::Parameters toParameters(const py::dict& options) {
   pcl_ipd::Parameters p;
   for (const auto& [key, value] : options) {
     const std::string k = py::cast<std::string>(key);
     if (value.is_none()) continue; // the engine's default
-    if (k == "k")
-      p.k_nearest = py::cast<int>(value);
-    else if (k == "theta_deg")
-      p.theta = py::cast<double>(value) * kDegree;
-    else if (k == "energy") {
-      const std::string e = py::cast<std::string>(value);
-      if (e == "literal")
-        p.energy = pcl_ipd::EnergyMode::Literal;
-      else if (e == "half")
-        p.energy = pcl_ipd::EnergyMode::HalfAngle;
-      else
-        throw py::value_error("energy must be 'literal' or 'half', got '" + e + "'");
-    } else if (k == "min_angle_deg")
-      p.min_triangle_angle = py::cast<double>(value) * kDegree;
-    else if (k == "max_normal_deviation_deg")
-      p.max_normal_deviation = py::cast<double>(value) * kDegree;
-    else if (k == "preferred_max_fold_deg")
-      p.preferred_max_fold = py::cast<double>(value) * kDegree;
-    else if (k == "max_surface_deviation_deg")
-      p.max_surface_deviation = py::cast<double>(value) * kDegree;
-    else if (k == "retry_passes")
-      p.retry_passes = py::cast<int>(value);
-    else if (k == "max_hole_edges")
-      p.max_hole_edges = py::cast<int>(value);
-    else if (k == "min_tunnel_edges")
-      p.min_tunnel_edges = py::cast<int>(value);
-    else if (k == "up")
-      p.up = toVector(value, "up");
-    else if (k == "use_input_normals")
-      p.use_input_normals = py::cast<bool>(value);
-    else if (k == "block_points")
-      p.block_points = py::cast<int>(value);
-    else if (k == "viewpoint") {
-      p.use_viewpoint = true;
-      p.viewpoint = toVector(value, "viewpoint");
-    } else if (k == "min_view_angle_deg")
-      p.min_view_angle = py::cast<double>(value) * kDegree;
-    else if (k == "max_depth_jump")
-      p.max_depth_jump = py::cast<double>(value);
-    else if (k == "max_edge_length") {
-      const auto v = py::cast<std::vector<double>>(value);
-      if (v.empty() || v.size() > 3)
-        throw py::value_error("max_edge_length must be a, (a, b) or (a, b, c)");
-      for (std::size_t i = 0; i < 3; ++i) p.max_edge_length[i] = i < v.size() ? v[i] : 0.0;
-    } else
-      throw py::type_error("unknown option '" + k + "'");
+    try {
+      setOption(p, k, value);
+    } catch (const py::cast_error&) {
+      throw py::type_error("option " + k + " cannot take " + std::string(py::repr(value)));
+    }
   }
   if (const std::string bad = pcl_ipd::validateParameters(p); !bad.empty())
     throw py::value_error(bad);
@@ -146,7 +191,10 @@ struct ProgressBridge {
       d["total"] = p.total;
       d["triangles"] = p.triangles;
       const py::object go = user(d);
-      return go.is_none() || go.cast<bool>();
+      if (go.is_none()) return true;
+      const int truth = PyObject_IsTrue(go.ptr()); // as `if go:` reads it
+      if (truth < 0) throw py::error_already_set();
+      return truth != 0;
     } catch (py::error_already_set& e) {
       if (e.matches(PyExc_KeyboardInterrupt))
         interrupted = true;
@@ -196,7 +244,11 @@ py::dict report(pcl_ipd::Result& r, double engine_seconds, bool interrupted) {
 // The faces and the report; raises what the run could not do.
 py::tuple finish(pcl_ipd::Result r, ProgressBridge& bridge, double seconds) {
   if (bridge.error) throw std::move(*bridge.error);
-  if (!r.ok && !r.cancelled) throw py::value_error(r.message);
+  if (!r.ok && !r.cancelled) {
+    if (r.message.rfind("out of memory", 0) == 0) throw std::bad_alloc(); // MemoryError
+    throw py::value_error(r.message);
+  }
+  if (bridge.interrupted) r.message = "interrupted (Ctrl-C)";
   const auto m = static_cast<py::ssize_t>(r.triangles.size());
   static_assert(sizeof(std::array<int, 3>) == 3 * sizeof(std::int32_t), "faces are (M, 3) int32");
   py::array faces = handOver<std::int32_t>(std::move(r.triangles), {m, 3});
@@ -232,7 +284,10 @@ py::tuple reconstruct(const py::object& points, const py::object& normals, const
   pcl_ipd::GivenMesh given;
   given.trusted = trusted;
   if (!mesh.is_none()) {
-    const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(mesh);
+    const py::array raw = py::array::ensure(mesh);
+    if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
+      throw py::value_error("mesh must be an integer array of faces of shape (M, 3)");
+    const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw);
     if (!f || f.ndim() != 2 || f.shape(1) != 3)
       throw py::value_error("mesh must be an array of faces of shape (M, 3)");
     const auto v = f.unchecked<2>();
@@ -246,7 +301,18 @@ py::tuple reconstruct(const py::object& points, const py::object& normals, const
       given.triangles.push_back(t);
     }
   }
-  if (!finished.is_none()) given.finished = py::cast<std::vector<int>>(finished);
+  if (!finished.is_none()) {
+    if (mesh.is_none()) throw py::value_error("finished points need the mesh they belong to");
+    const py::array raw = py::array::ensure(finished);
+    if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u') || raw.ndim() != 1)
+      throw py::value_error("finished must be a 1-d integer array of point indices");
+    const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw).unchecked<1>();
+    for (py::ssize_t i = 0; i < f.shape(0); ++i) {
+      if (f(i) < 0 || f(i) >= static_cast<std::int64_t>(pts.size()))
+        throw py::value_error("finished point " + std::to_string(i) + " indexes no point");
+      given.finished.push_back(static_cast<int>(f(i)));
+    }
+  }
   return runEngine(progress, [&](const pcl_ipd::EngineCallbacks& callbacks) {
     return pcl_ipd::resumeFromMesh(pts, nrm, given, params, callbacks);
   });
@@ -258,15 +324,21 @@ py::tuple reconstructImage(const py::object& points, const py::object& origin,
   py::array a = py::array::ensure(points);
   if (!a || a.ndim() != 3 || a.shape(2) != 3)
     throw py::value_error("an image of points must have shape (height, width, 3)");
+  if (a.shape(0) * a.shape(1) > std::numeric_limits<int>::max())
+    throw py::value_error("the image has more pixels than the engine can index");
   pcl_ipd::GridInput in;
   in.height = static_cast<int>(a.shape(0));
   in.width = static_cast<int>(a.shape(1));
   in.points = toPoints(a.attr("reshape")(py::make_tuple(-1, 3)), "points");
   in.sensor_origin = toVector(origin, "viewpoint");
-  const auto q = py::cast<std::vector<double>>(orientation);
+  std::vector<double> q;
+  try {
+    q = py::cast<std::vector<double>>(orientation);
+  } catch (const py::cast_error&) {
+    throw py::type_error("orientation must be a quaternion (w, x, y, z)");
+  }
   if (q.size() != 4) throw py::value_error("orientation must be a quaternion (w, x, y, z)");
   in.sensor_orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-  if (!(in.sensor_orientation.norm() > 0)) throw py::value_error("orientation must not be zero");
   pcl_ipd::Parameters params = toParameters(options);
   params.grid_mode = pcl_ipd::GridMode::Always;
   return runEngine(progress, [&](const pcl_ipd::EngineCallbacks& callbacks) {

@@ -95,6 +95,13 @@ def test_options_and_open_surfaces():
     (lambda: pcl_ipd.reconstruct(sphere(100), mesh=[[0, 1, 1000]]), "mesh face"),
     (lambda: pcl_ipd.reconstruct(np.array([["a", "b", "c"]] * 5)), "real numbers"),
     (lambda: pcl_ipd.reconstruct_image(np.zeros((4, 3))), "height, width, 3"),
+    (lambda: pcl_ipd.reconstruct(sphere(100), mesh=[[0.5, 1, 2]]), "integer"),
+    (lambda: pcl_ipd.reconstruct(sphere(100), finished=[1, 2]), "need the mesh"),
+    (lambda: pcl_ipd.reconstruct(sphere(100), mesh=[[0, 1, 2]], finished=[2**40]), "finished"),
+    (lambda: pcl_ipd.reconstruct(sphere(100), k=2**40), "out of range"),
+    (lambda: pcl_ipd.reconstruct(sphere(100), viewpoint=(0, np.nan, 0)), "finite"),
+    (lambda: pcl_ipd.reconstruct_image(depth_image(), viewpoint=(np.inf, 0, 0)), "finite"),
+    (lambda: pcl_ipd.reconstruct_image(depth_image(), orientation=(0, 0, 0, 0)), "quaternion"),
 ])
 def test_bad_input_raises_value_error(call, message):
     with pytest.raises(ValueError, match=message):
@@ -104,6 +111,44 @@ def test_bad_input_raises_value_error(call, message):
 def test_unknown_option_is_an_error():
     with pytest.raises(TypeError, match="unexpected keyword|unknown option"):
         pcl_ipd.reconstruct(sphere(100), kk=3)
+
+
+@pytest.mark.parametrize("options", [
+    dict(k=3.5), dict(theta_deg="45"), dict(up="abc"), dict(energy=3),
+    dict(use_input_normals="no"), dict(block_points=True),
+])
+def test_an_option_of_the_wrong_type_is_a_type_error(options):
+    with pytest.raises(TypeError):
+        pcl_ipd.reconstruct(sphere(100), **options)
+
+
+def test_progress_answers_are_read_as_truth_values():
+    p = sphere(5000)
+    for answer in ([], "", 0, np.bool_(False)):
+        _, report = pcl_ipd.reconstruct(p, progress=lambda d, a=answer: a)
+        assert report.cancelled, answer
+    for answer in ([1], "yes", 1, np.bool_(True), None):
+        _, report = pcl_ipd.reconstruct(p, progress=lambda d, a=answer: a)
+        assert not report.cancelled, answer
+
+    class Bad:
+        def __bool__(self):
+            raise ZeroDivisionError("no truth here")
+
+    with pytest.raises(ZeroDivisionError, match="no truth here"):
+        pcl_ipd.reconstruct(p, progress=lambda d: Bad())
+
+
+def test_finished_points_get_no_new_triangle():
+    p = sphere(8000, seed=6)
+    cap = np.flatnonzero(p[:, 2] < 0.6)  # a sphere with a hole at the top
+    part, report = pcl_ipd.reconstruct(p[cap])
+    given = cap[part]
+    rim = cap[np.concatenate(report.boundary_loops)]
+    faces, _ = pcl_ipd.reconstruct(p, mesh=given, trusted=True, finished=rim)
+    new = faces[len(given):]
+    assert not np.isin(new, rim).any()
+    check_manifold(p, faces)
 
 
 def test_progress_cancels_with_a_valid_partial_mesh():
@@ -149,9 +194,11 @@ def test_ctrl_c_returns_the_partial_mesh():
             os.kill(os.getpid(), signal.SIGINT)
         return True
 
-    faces, report = pcl_ipd.reconstruct(sphere(30000), progress=progress)
+    small = sphere(30000)
+    faces, report = pcl_ipd.reconstruct(small, progress=progress)
     assert report.cancelled and report.interrupted and len(faces) > 1000
-    check_manifold(p, faces)
+    assert "interrupted" in report.message
+    check_manifold(small, faces)
 
 
 def test_the_gil_is_released_during_the_run():
@@ -193,6 +240,11 @@ def depth_image(h=60, w=80):
 def test_organized_image_on_its_grid():
     img = depth_image()
     faces, report = pcl_ipd.reconstruct_image(img)
+    for limit in (10.0, (10.0, 0.0), (10.0, 0.0, 0.0)):  # a, (a, b) or (a, b, c)
+        same, _ = pcl_ipd.reconstruct_image(img, max_edge_length=limit)
+        assert np.array_equal(same, faces)
+    with pytest.raises(ValueError, match="no triangle"):
+        pcl_ipd.reconstruct_image(img, max_edge_length=1e-9)
     assert report.method == "grid" and report.projection == "pinhole" and report.off_grid == 0
     flat = img.reshape(-1, 3)
     check_manifold(flat, faces)

@@ -80,14 +80,21 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     r.message = bad;
     return r;
   }
+  const Eigen::Vector4d pose_q = in.sensor_orientation.coeffs();
+  const double q_scale = pose_q.cwiseAbs().maxCoeff();
+  if (!in.sensor_origin.allFinite() || !pose_q.allFinite() || !(q_scale > 0)) {
+    r.message = "the sensor pose must be a finite origin and a finite non-zero quaternion";
+    return r;
+  }
   const int n = w * h;
   r.states.assign(n, PointState::None);
   r.part_ids.assign(n, -1);
 
   auto t0 = Clock::now();
   // The sensor's frame: its rays start at the origin.
+  // Scaled before normalising, so that a tiny quaternion does not underflow to zero.
   const Eigen::Matrix3d to_sensor =
-      in.sensor_orientation.normalized().toRotationMatrix().transpose();
+      Eigen::Quaterniond(pose_q / q_scale).normalized().toRotationMatrix().transpose();
   const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   std::vector<Eigen::Vector3d> q(n, nan);
   std::vector<char> usable(n, 0);

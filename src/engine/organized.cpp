@@ -30,13 +30,12 @@ constexpr double kMaxOffGrid = 0.02;
 // for its slowest thread.
 constexpr int kRowChunk = 128;
 
-bool report(const EngineCallbacks& cb, std::size_t done, std::size_t total, std::size_t tris) {
+bool report(const EngineCallbacks& cb, std::size_t done, std::size_t total) {
   if (!cb.progress) return true;
   Progress p;
   p.stage = "grid";
   p.done = done;
   p.total = total;
-  p.triangles = tris;
   return cb.progress(p);
 }
 
@@ -98,7 +97,9 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
   const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   std::vector<Eigen::Vector3d> q(n, nan);
   std::vector<char> usable(n, 0);
-  long long finite = 0;
+  std::size_t total = 0;
+  // In units of the farthest point, so that the rule's products of coordinates cannot overflow.
+  double range_scale = 0;
   for (int p = 0; p < n; ++p) {
     if (!usablePosition(in.points[p])) continue;
     const Eigen::Vector3d s = to_sensor * (in.points[p] - in.sensor_origin);
@@ -106,13 +107,9 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     q[p] = s;
     usable[p] = 1;
     r.states[p] = PointState::Free;
-    ++finite;
+    range_scale = std::max(range_scale, s.cwiseAbs().maxCoeff());
+    ++total;
   }
-  const std::size_t total = static_cast<std::size_t>(finite);
-  // In units of the farthest point, so that the rule's products of coordinates cannot overflow.
-  double range_scale = 0;
-  for (int p = 0; p < n; ++p)
-    if (usable[p]) range_scale = std::max(range_scale, q[p].cwiseAbs().maxCoeff());
   if (range_scale > 0)
     for (int p = 0; p < n; ++p)
       if (usable[p]) q[p] /= range_scale;
@@ -120,7 +117,7 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     r.message = "fewer than three finite points";
     return r;
   }
-  if (!report(cb, 0, static_cast<std::size_t>(n), 0)) {
+  if (!report(cb, 0, static_cast<std::size_t>(n))) {
     r.cancelled = true;
     r.message = "cancelled";
     return r;
@@ -138,7 +135,7 @@ Result run(const GridInput& in, const Parameters& params, const EngineCallbacks&
     const int end = std::min(h - 1, row + kRowChunk);
     detail::makeCells(q, chart.on_grid, rule, row, end, mesh);
     // A cancel keeps the rows made: the repair below still makes them a valid mesh.
-    if (!report(cb, static_cast<std::size_t>(end + 1) * w, static_cast<std::size_t>(n), 0)) {
+    if (!report(cb, static_cast<std::size_t>(end + 1) * w, static_cast<std::size_t>(n))) {
       r.cancelled = true;
       r.message = "cancelled after " + std::to_string(end) + " of " + std::to_string(h - 1) +
                   " rows of cells";

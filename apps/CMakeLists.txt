@@ -8,7 +8,9 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search)
 
 add_library(pcl_ipd_cli_support STATIC
   cli_support.cpp cli_options.cpp cloud_reader.cpp pcd_reader.cpp ply_reader.cpp
-  tiled_reconstruct.cpp)
+  tiled_reconstruct.cpp tile_support.cpp slab_tasks.cpp)
+# The Python module links it too.
+set_target_properties(pcl_ipd_cli_support PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(pcl_ipd_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(pcl_ipd_cli_support SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(pcl_ipd_cli_support PUBLIC pcl_ipd::pcl_ipd pcl_common)

@@ -368,19 +368,22 @@ std::string interrupted(const std::string& path) {
 std::string forEachPointChunk(
     const std::string& path, const PointRecords& records, std::size_t chunk,
     const std::function<void(std::uint64_t first, const std::vector<double>& xyz)>& each,
-    const std::atomic<bool>* cancel) {
+    const std::atomic<bool>* cancel, std::uint64_t begin, std::uint64_t end) {
   using namespace reader_detail;
+  end = std::min(end, records.count);
+  if (begin >= end) return {};
   Input in;
   if (std::string e = in.open(path); !e.empty()) return e;
-  if (!in.skip(records.data_offset)) return problem(path, "the file is shorter than its header");
+  // The header was checked against the file's size: this cannot overflow.
+  if (!in.skip(records.data_offset + begin * records.record_bytes))
+    return problem(path, "the file is shorter than its header");
   chunk = static_cast<std::size_t>(
-      std::clamp<std::uint64_t>(records.count, 1, std::max<std::size_t>(chunk, 1)));
+      std::clamp<std::uint64_t>(end - begin, 1, std::max<std::size_t>(chunk, 1)));
   std::vector<std::uint8_t> raw(chunk * records.record_bytes);
   std::vector<double> xyz;
-  for (std::uint64_t first = 0; first < records.count; first += chunk) {
+  for (std::uint64_t first = begin; first < end; first += chunk) {
     if (cancelled(cancel)) return interrupted(path);
-    const std::size_t n =
-        static_cast<std::size_t>(std::min<std::uint64_t>(chunk, records.count - first));
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, end - first));
     if (!in.read(raw.data(), n * records.record_bytes))
       return in.error().empty() ? problem(path, "the file ended while its data was read")
                                 : cannotRead(path, in.error());

@@ -78,12 +78,14 @@ std::string openPCDRecords(const std::string& path, PointRecords& records);
 std::string openPLYRecords(const std::string& path, PointRecords& records);
 
 /// \brief Reads the points of `records` in file order, `chunk` at a time: `each(first, xyz)` gets
-/// the index of the first and their coordinates, 3 per point. Returns "" or what went wrong;
-/// stops, with interrupted(), when `cancel` becomes true.
+/// the index of the first and their coordinates, 3 per point. Only records [begin, end) are
+/// read; the others are skipped by seeking. Returns "" or what went wrong; stops, with
+/// interrupted(), when `cancel` becomes true.
 std::string forEachPointChunk(
     const std::string& path, const PointRecords& records, std::size_t chunk,
     const std::function<void(std::uint64_t first, const std::vector<double>& xyz)>& each,
-    const std::atomic<bool>* cancel = nullptr);
+    const std::atomic<bool>* cancel = nullptr, std::uint64_t begin = 0,
+    std::uint64_t end = UINT64_MAX);
 
 /// Shared by the PCD and PLY readers (and tested on their own); not meant for other callers.
 namespace reader_detail {

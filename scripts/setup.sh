@@ -12,6 +12,7 @@ packages=(
   clang libclang-rt-14-dev    # the libFuzzer targets (scripts/fuzz.sh)
   pybind11-dev python3-pybind11 python3-numpy python3-pytest  # the Python package (python/)
   python3-open3d              # its Open3D interop and that test
+  python3-distributed python3-psutil  # pcl_ipd.distributed: tiled meshing on a Dask cluster
   colcon python3-colcon-cmake python3-colcon-ros python3-colcon-recursive-crawl  # ROS-style
   python3-colcon-package-information python3-colcon-test-result python3-catkin-pkg  # build
   "$@"

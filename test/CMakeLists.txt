@@ -54,6 +54,8 @@ if(TARGET pcl_ipd_cli_support)
   # Meshing in tiles (apps/tiled_reconstruct.h).
   pcl_ipd_add_test(test_tiled test_tiled.cpp)
   target_link_libraries(test_tiled PRIVATE pcl_ipd_cli_support)
+  pcl_ipd_add_test(test_slabs test_slabs.cpp)
+  target_link_libraries(test_slabs PRIVATE pcl_ipd_cli_support)
 endif()
 
 # Another project finds the installed package with CMAKE_PREFIX_PATH only.

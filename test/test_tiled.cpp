@@ -8,6 +8,7 @@
 #include <pcl_ipd/engine/reconstruct.h>
 #include <support/mesh_checker.h>
 #include <support/mesh_io.h>
+#include <support/scratch.h>
 #include <support/shapes.h>
 
 #include <gtest/gtest.h>
@@ -17,27 +18,14 @@
 #include <iterator>
 #include <string>
 
-#include <unistd.h>
 
 namespace pcl_ipd_test {
 namespace {
 
 namespace fs = std::filesystem;
 
-// One directory per process (test cases run in parallel, and so may two checkouts' suites),
-// removed when the process ends.
-struct ScratchDir {
-  fs::path dir = fs::temp_directory_path() / ("pcl_ipd_test_tiled_" + std::to_string(::getpid()));
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
-
 fs::path scratch(const std::string& name) {
-  static const ScratchDir scratch_dir;
-  fs::create_directories(scratch_dir.dir);
-  return scratch_dir.dir / name;
+  return scratchFile("tiled", name);
 }
 
 std::string bytesOf(const fs::path& path) {

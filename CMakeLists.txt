@@ -111,8 +111,9 @@ if(PCL_IPD_FUZZ)
 endif()
 
 # The Python package (python/): on by default where Debian's pybind11 is installed; not in
-# sanitizer builds, whose runtime the interpreter would have to preload.
-if(NOT PCL_IPD_SANITIZE AND NOT PCL_IPD_FUZZ)
+# sanitizer builds, whose runtime the interpreter would have to preload. It links the programs'
+# file readers (apps/).
+if(NOT PCL_IPD_SANITIZE AND NOT PCL_IPD_FUZZ AND PCL_IPD_BUILD_APPS)
   add_subdirectory(python)
 endif()
 

@@ -70,6 +70,15 @@ std::vector<std::array<int, 3>> localTriangles(const std::vector<Tri>& tris,
   return out;
 }
 
+/// The caller's parameters, with the plan's centre for the seeds, unless the caller chose one.
+pcl_ipd::Parameters taskParameters(const SlabPlan& plan, pcl_ipd::Parameters params) {
+  if (!params.use_outward_centre) {
+    params.use_outward_centre = true;
+    params.outward_centre = plan.centroid;
+  }
+  return params;
+}
+
 /// The engine's failure as the task's: out of memory or a refusal fails it, anything else (too
 /// few points in a slab, say) leaves a warning and what was made.
 std::string engineProblem(const pcl_ipd::Result& res, const std::string& task,
@@ -108,6 +117,7 @@ std::string planSlabs(const std::vector<std::string>& paths, std::uint64_t slab_
   plan.usable = profile.usable;
   plan.axis = profile.axis;
   plan.chunk_range = profile.chunk_range;
+  plan.centroid = profile.centroid;
   if (plan.usable < 3)
     return "the input has fewer than three finite points (" + std::to_string(plan.usable) + ")";
   constexpr int kBins = CloudProfile::kBins;
@@ -214,7 +224,8 @@ std::string meshSlab(const SlabPlan& plan, int s, const pcl_ipd::Parameters& par
       !e.empty())
     return e;
   out.loaded = pts.size();
-  pcl_ipd::Result res = pcl_ipd::reconstructPoints(pts, {}, params, callbacks);
+  pcl_ipd::Result res =
+      pcl_ipd::reconstructPoints(pts, {}, taskParameters(plan, params), callbacks);
   if (std::string e = engineProblem(res, task, out.warnings); !e.empty()) return e;
   out.cancelled = res.cancelled;
 
@@ -371,7 +382,8 @@ std::string stitchSeam(const SlabPlan& plan, int j, const Rim& left, const Rim& 
     out.seconds = seconds(start);
     return {};
   }
-  pcl_ipd::Result res = pcl_ipd::resumeFromMesh(pts, {}, given, params, callbacks);
+  pcl_ipd::Result res =
+      pcl_ipd::resumeFromMesh(pts, {}, given, taskParameters(plan, params), callbacks);
   if (res.triangles.size() < given.triangles.size() && !res.cancelled)
     return task + " could not resume from its slabs' rims: " + res.message;
   if (std::string e = engineProblem(res, task, out.warnings); !e.empty()) return e;

@@ -38,6 +38,9 @@ struct SlabPlan {
   std::vector<std::uint64_t> slab_loaded; ///< points each slab task loads (its overlaps too)
   std::vector<std::pair<double, double>> chunk_range; ///< CloudProfile::chunk_range
   std::uint64_t points = 0, usable = 0;
+  /// The usable points' centroid: every task orients the seeds nothing else orients away from
+  /// it (Parameters::outward_centre), so that they follow one rule.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   std::vector<std::string> warnings;
 
   int slabs() const { return static_cast<int>(seams.size()) + 1; }

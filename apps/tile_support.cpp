@@ -92,12 +92,13 @@ std::string profileCloud(const PointSource& source, CloudProfile& profile,
                          const std::atomic<bool>* cancel) {
   profile = CloudProfile();
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
+  Eigen::Vector3d hi = -lo, sum = Eigen::Vector3d::Zero();
   if (std::string e = scanPoints(
           source,
           [&](std::uint64_t, const Eigen::Vector3d& p) {
             lo = lo.cwiseMin(p);
             hi = hi.cwiseMax(p);
+            sum += p;
             ++profile.usable;
           },
           cancel);
@@ -106,6 +107,7 @@ std::string profileCloud(const PointSource& source, CloudProfile& profile,
   if (profile.usable == 0) return {};
   profile.lo = lo;
   profile.hi = hi;
+  profile.centroid = sum / static_cast<double>(profile.usable);
   (hi - lo).maxCoeff(&profile.axis);
   profile.start = lo[profile.axis];
   profile.extent = hi[profile.axis] - lo[profile.axis];

@@ -54,6 +54,7 @@ struct CloudProfile {
   static constexpr int kBins = 1 << 16;
   std::uint64_t usable = 0;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   int axis = 0;
   double start = 0, extent = 0; ///< along the axis
   std::vector<std::uint64_t> count;

@@ -24,8 +24,9 @@ if(NOT PCL_IPD_BUILD_PYTHON)
 endif()
 
 # NO_EXTRAS: no link-time optimisation, which only lengthens the build of one small file.
-pybind11_add_module(_pcl_ipd MODULE NO_EXTRAS src/module.cpp)
-target_link_libraries(_pcl_ipd PRIVATE pcl_ipd)
+pybind11_add_module(_pcl_ipd MODULE NO_EXTRAS src/module.cpp src/slabs.cpp)
+# pcl_ipd_cli_support: the slab tasks and the file readers they share with the programs.
+target_link_libraries(_pcl_ipd PRIVATE pcl_ipd pcl_ipd_cli_support)
 target_compile_options(_pcl_ipd PRIVATE ${PCL_IPD_WARNINGS})
 set(PCL_IPD_PY_STAGE "${CMAKE_CURRENT_BINARY_DIR}/stage")
 set_target_properties(_pcl_ipd PROPERTIES
@@ -43,6 +44,7 @@ set(PCL_IPD_PY_DIR
   "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages")
 install(TARGETS _pcl_ipd LIBRARY DESTINATION "${PCL_IPD_PY_DIR}/pcl_ipd")
 install(FILES ${PCL_IPD_PY_SOURCES} DESTINATION "${PCL_IPD_PY_DIR}/pcl_ipd")
+install(PROGRAMS pcl_ipd_dask DESTINATION "${CMAKE_INSTALL_BINDIR}")
 
 if(PCL_IPD_BUILD_TESTS)
   add_test(NAME python_package

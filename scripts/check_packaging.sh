@@ -36,6 +36,9 @@ import numpy, pcl_ipd
 f, r = pcl_ipd.reconstruct(numpy.random.default_rng(1).normal(size=(500, 3)))
 assert r.ok and len(f) > 0, r
 print('packaging: import pcl_ipd from the colcon install:', len(f), 'faces,', pcl_ipd.__file__)"
+  # The Dask command, installed beside the programs, finds the package under its own prefix.
+  pcl_ipd_dask --help > /dev/null
+  echo "packaging: pcl_ipd_dask from the colcon install: $(command -v pcl_ipd_dask)"
 )
 colcon test --ctest-args -j"$(nproc)" > "$ws/test.log" 2>&1 || { tail -40 "$ws/test.log"; exit 1; }
 colcon test-result --all

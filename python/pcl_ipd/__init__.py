@@ -46,7 +46,8 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
                 min_angle_deg=None, max_normal_deviation_deg=None, preferred_max_fold_deg=None,
                 max_surface_deviation_deg=None, retry_passes=None, max_hole_edges=None,
                 min_tunnel_edges=None, up=None, use_input_normals=None, block_points=None,
-                viewpoint=None, progress=None, mesh=None, trusted=False, finished=None):
+                viewpoint=None, outward_centre=None, progress=None, mesh=None, trusted=False,
+                finished=None):
     """Triangulates unorganized points by improved IPD region growing.
 
     points: (N, 3) array (float32 or float64; rows with NaN or infinities are left out).
@@ -57,7 +58,8 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
     retry_passes, max_hole_edges, min_tunnel_edges, up (3 numbers), use_input_normals,
     block_points (0: one block; blocks grow in parallel, the mesh is the same on any number
     of threads), viewpoint (3 numbers: the points are one scan from there, and each
-    component is turned to face it).
+    component is turned to face it), outward_centre (3 numbers: seeds nothing else orients
+    face away from it, not from the points' centroid).
     progress: optional callable taking a dict (stage, done, total, triangles); return False
     to cancel.
     mesh, trusted, finished: resume growth from these faces ((M, 3) indices into points,
@@ -75,7 +77,7 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
                    retry_passes=retry_passes, max_hole_edges=max_hole_edges,
                    min_tunnel_edges=min_tunnel_edges, up=up,
                    use_input_normals=use_input_normals, block_points=block_points,
-                   viewpoint=viewpoint)
+                   viewpoint=viewpoint, outward_centre=outward_centre)
     faces, report = _pcl_ipd.reconstruct(points, normals, options, progress, mesh,
                                          bool(trusted), finished)
     return faces, Report(report)

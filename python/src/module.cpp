@@ -4,6 +4,8 @@
 #include <pcl_ipd/engine/organized.h>
 #include <pcl_ipd/engine/reconstruct.h>
 
+#include "bindings.h"
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -119,6 +121,9 @@ void setOption(pcl_ipd::Parameters& p, const std::string& k, const py::handle& v
   } else if (k == "viewpoint") {
     p.use_viewpoint = true;
     p.viewpoint = toVector(value, "viewpoint");
+  } else if (k == "outward_centre") {
+    p.use_outward_centre = true;
+    p.outward_centre = toVector(value, "outward_centre");
   } else if (k == "min_view_angle_deg") {
     p.min_view_angle = number(value) * kDegree;
   } else if (k == "max_depth_jump") {
@@ -138,9 +143,9 @@ void setOption(pcl_ipd::Parameters& p, const std::string& k, const py::handle& v
   }
 }
 
-// Keyword options into Parameters; unknown names are an error, so that a typo is not ignored,
-// and a value of the wrong type is a TypeError naming the option.
-pcl_ipd::Parameters toParameters(const py::dict& options) {
+} // namespace
+
+pcl_ipd::Parameters pcl_ipd_py::toParameters(const py::dict& options) {
   pcl_ipd::Parameters p;
   for (const auto& [key, value] : options) {
     const std::string k = py::cast<std::string>(key);
@@ -156,12 +161,9 @@ pcl_ipd::Parameters toParameters(const py::dict& options) {
   return p;
 }
 
-// Hands a vector's buffer to numpy: the array owns the vector through a capsule.
-template <class T, class V> py::array handOver(V&& v, std::vector<py::ssize_t> shape) {
-  auto* owned = new V(std::move(v));
-  py::capsule free(owned, [](void* p) { delete static_cast<V*>(p); });
-  return py::array_t<T>(shape, reinterpret_cast<const T*>(owned->data()), free);
-}
+namespace {
+using pcl_ipd_py::handOver;
+using pcl_ipd_py::toParameters;
 
 // The progress callback the engine gets: with the GIL held, Ctrl-C (a pending KeyboardInterrupt)
 // and the caller's callback can cancel; an exception from the latter is kept to be raised once
@@ -354,6 +356,7 @@ PYBIND11_MODULE(_pcl_ipd, m) {
         py::arg("progress"), py::arg("mesh"), py::arg("trusted"), py::arg("finished"));
   m.def("reconstruct_image", &reconstructImage, py::arg("points"), py::arg("origin"),
         py::arg("orientation"), py::arg("options"), py::arg("progress"));
+  pcl_ipd_py::bindSlabs(m);
   m.attr("point_states") =
       py::dict(py::arg("NONE") = static_cast<int>(pcl_ipd::PointState::None),
                py::arg("FREE") = static_cast<int>(pcl_ipd::PointState::Free),

@@ -36,6 +36,7 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       centroid_ += pos_[p];
     }
   centroid_ /= static_cast<double>(std::max<std::size_t>(1, seed_order_.size()));
+  if (cloud.has_outward_centre) centroid_ = cloud.outward_centre;
   std::sort(seed_order_.begin(), seed_order_.end(), [&](int a, int b) {
     return height[a] > height[b] || (height[a] == height[b] && a < b);
   });

@@ -45,6 +45,9 @@ struct PreparedCloud {
   /// Parameters::viewpoint in working units, when it is used.
   bool has_viewpoint = false;
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  /// Parameters::outward_centre in working units, when it is used.
+  bool has_outward_centre = false;
+  Eigen::Vector3d outward_centre = Eigen::Vector3d::Zero();
 
   const int* neighbours(int p) const { return knn.data() + static_cast<std::size_t>(p) * k; }
   int neighbourCount(int p) const { return knn_count[p]; }

@@ -121,6 +121,8 @@ std::string validateParameters(const Parameters& p) {
     why << "up axis must be a finite non-zero vector";
   else if (!p.viewpoint.allFinite() || (p.viewpoint.array().abs() > kMaxCoordinate).any())
     why << "viewpoint must be finite";
+  else if (!p.outward_centre.allFinite() || (p.outward_centre.array().abs() > kMaxCoordinate).any())
+    why << "outward_centre must be finite";
   else if (p.grid_mode != GridMode::Auto && p.grid_mode != GridMode::Always &&
            p.grid_mode != GridMode::Never)
     why << "unknown grid mode " << static_cast<int>(p.grid_mode);
@@ -159,6 +161,10 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   if (prepared && p.use_viewpoint) {
     cloud.has_viewpoint = true;
     cloud.viewpoint = (p.viewpoint - cloud.centre) / cloud.spacing; // working units, as pos
+  }
+  if (prepared && p.use_outward_centre) {
+    cloud.has_outward_centre = true;
+    cloud.outward_centre = (p.outward_centre - cloud.centre) / cloud.spacing;
   }
   r.times.preparation = since(t0);
   if (cancelled) {

@@ -114,6 +114,12 @@ struct Parameters {
   /// is for unorganized scans.
   bool use_viewpoint = false;
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  /// A seed that neither input normals, nor the mesh near it, nor `up` orients faces away from
+  /// this point (in the points' frame) instead of the points' centroid. Pieces of one cloud
+  /// meshed apart (pcl_ipd.distributed's slabs) give it the whole cloud's centroid, so that
+  /// their seeds follow one rule.
+  bool use_outward_centre = false;
+  Eigen::Vector3d outward_centre = Eigen::Vector3d::Zero();
   /// Clouds of at least 1.5 times this many usable points are cut into blocks of about this many
   /// (along the points' Morton order), grown on their own in parallel (OpenMP threads) and
   /// joined by growth resumed from their meshes (docs/algorithm.md §8). The blocks depend on

@@ -23,8 +23,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 /// A seam's band reaches this many spacings either side of its cut: wide enough that the rims of
-/// its two slabs, a row of triangles across each edge, stay apart.
-constexpr double kBandSpacings = 6;
+/// its two slabs, a row of triangles across each edge, stay apart. (At 6, the slivers of a
+/// random sample reached across: a 120,000-point sphere in 8 slabs kept 2 holes; at 10, none.)
+constexpr double kBandSpacings = 10;
 /// A slab loads this far beyond each band, so that the triangles it keeps were made with whole
 /// neighbour lists (a k = 30 list reaches about 3 spacings).
 constexpr double kOverlapSpacings = 10;

@@ -26,16 +26,12 @@ using Clock = std::chrono::steady_clock;
 /// its two slabs, a row of triangles across each edge, stay apart. (At 6, the slivers of a
 /// random sample reached across: a 120,000-point sphere in 8 slabs kept 2 holes; at 10, none.)
 constexpr double kBandSpacings = 10;
-/// A slab loads this far beyond each band, so that the triangles it keeps were made with whole
-/// neighbour lists (a k = 30 list reaches about 3 spacings).
-constexpr double kOverlapSpacings = 10;
 /// Triangles this deep before a band's edge are looked at when its rim is made into one fan per
 /// vertex (tile_support.h: splitRim() widens it if need be).
 constexpr double kZoneSpacings = 12;
-/// Room between the bands of one slab's two seams, in spacings, so that its two rims stay apart.
+/// Room between a band and the next, in spacings of each: a slab thinner than both is merged.
+/// (Where the zones of a slab's two rims meet, a triangle both would carry is dropped.)
 constexpr double kSlabRoom = 8;
-/// The spacing about each cut is measured on this many points.
-constexpr std::uint64_t kSpacingSample = 20000;
 
 double seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
@@ -80,13 +76,16 @@ pcl_ipd::Parameters taskParameters(const SlabPlan& plan, pcl_ipd::Parameters par
   return params;
 }
 
-/// The engine's failure as the task's: out of memory or a refusal fails it, anything else (too
-/// few points in a slab, say) leaves a warning and what was made.
+/// The engine's failure as the task's. Running out of memory, or refusing the rims (which the
+/// slabs made: a refusal is a bug, or input changed under the run), fails it; what the data
+/// alone explains (too few or collinear points in a slab) leaves a warning and what was made.
 std::string engineProblem(const pcl_ipd::Result& res, const std::string& task,
                           std::vector<std::string>& warnings) {
   for (const auto& w : res.warnings) warnings.push_back(task + ": " + w);
   if (res.ok || res.cancelled || res.message.empty()) return {};
-  if (res.message.find("memory") != std::string::npos) return task + ": " + res.message;
+  if (res.message.rfind("out of memory", 0) == 0 ||
+      res.message.find("given mesh") != std::string::npos)
+    return task + ": " + res.message;
   warnings.push_back(task + ": " + res.message);
   return {};
 }
@@ -97,13 +96,16 @@ double Seam::halfWidth() const {
   return kBandSpacings * spacing;
 }
 
+bool Seam::inBand(double x) const {
+  return x >= before() && x <= after();
+}
+
 std::pair<double, double> SlabPlan::slabRange(int s) const {
-  // From an overlap short of the band edge where its rim begins, to one beyond the other.
+  // Cut to cut: the band's half on the slab's side (kBandSpacings) is its overlap, so the
+  // triangles it carries across the band's edge were made with whole neighbour lists (a k = 30
+  // list reaches about 3 spacings).
   const double inf = std::numeric_limits<double>::infinity();
-  const double lo = s == 0 ? -inf : seams[s - 1].after() - kOverlapSpacings * seams[s - 1].spacing;
-  const double hi =
-      s + 1 == slabs() ? inf : seams[s].before() + kOverlapSpacings * seams[s].spacing;
-  return {lo, hi};
+  return {s == 0 ? -inf : seams[s - 1].cut, s + 1 == slabs() ? inf : seams[s].cut};
 }
 
 std::string planSlabs(const std::vector<std::string>& paths, std::uint64_t slab_points,
@@ -141,41 +143,14 @@ std::string planSlabs(const std::vector<std::string>& paths, std::uint64_t slab_
                               std::to_string(profile.count[b]) +
                               " points, more than a slab: its slab will be larger");
 
-  // The spacing about each cut, from the points of the bins nearest it.
-  const int cuts = static_cast<int>(cut_bins.size());
-  std::vector<std::vector<int>> bands_at(cuts > 0 ? kBins : 0);
-  for (int j = 0; j < cuts; ++j) {
-    int a = cut_bins[j], b = cut_bins[j];
-    std::uint64_t n = 0;
-    while (n < kSpacingSample && (a > 0 || b < kBins)) {
-      if (a > 0) n += profile.count[--a];
-      if (b < kBins) n += profile.count[b++];
-    }
-    for (int k = a; k < b; ++k) bands_at[k].push_back(j);
-  }
-  std::vector<std::vector<Eigen::Vector3d>> band(cuts);
-  if (cuts > 0) {
-    if (std::string e = scanPoints(
-            source,
-            [&](std::uint64_t, const Eigen::Vector3d& p) {
-              for (const int j : bands_at[profile.bin(p[plan.axis])]) band[j].push_back(p);
-            },
-            cancel);
-        !e.empty())
-      return e;
-  }
-  const double fallback = profile.extent / std::sqrt(static_cast<double>(plan.usable));
+  std::vector<double> spacings;
+  if (std::string e = spacingsAtCuts(source, profile, cut_bins, spacings, cancel); !e.empty())
+    return e;
   std::vector<Seam> candidates;
-  for (int j = 0; j < cuts; ++j) {
-    Seam seam;
-    seam.cut = profile.edge(cut_bins[j]);
-    seam.spacing = medianSpacing(band[j]);
-    if (!(seam.spacing > 0)) seam.spacing = fallback;
-    band[j] = {};
-    candidates.push_back(seam);
-  }
-  // A slab must hold its two bands and the zones of its two rims between them; a cut too near
-  // the one before (or the cloud's ends) is left out, which merges two slabs.
+  for (std::size_t j = 0; j < cut_bins.size(); ++j)
+    candidates.push_back({profile.edge(cut_bins[j]), spacings[j]});
+  // A slab must hold its two bands and room between them; a cut too near the one before (or
+  // the cloud's ends) is left out, which merges two slabs.
   const double lo = profile.start, hi = profile.start + profile.extent;
   for (const Seam& seam : candidates) {
     const double reach = seam.halfWidth() + kSlabRoom * seam.spacing;
@@ -187,17 +162,11 @@ std::string planSlabs(const std::vector<std::string>& paths, std::uint64_t slab_
   if (plan.seams.size() < candidates.size())
     plan.warnings.push_back(std::to_string(candidates.size() - plan.seams.size()) +
                             " slab(s) too thin for the bands about their cuts were merged");
+  // Cuts lie on bin edges, so every bin is in one slab.
   plan.slab_points.assign(plan.slabs(), 0);
-  plan.slab_loaded.assign(plan.slabs(), 0);
-  for (int b = 0; b < kBins; ++b) {
-    const double x0 = profile.edge(b), x1 = profile.edge(b + 1);
-    int s = 0;
-    while (s + 1 < plan.slabs() && plan.seams[s].cut <= x0) ++s;
+  for (int b = 0, s = 0; b < kBins; ++b) {
+    while (s + 1 < plan.slabs() && plan.seams[s].cut <= profile.edge(b)) ++s;
     plan.slab_points[s] += profile.count[b];
-    for (int t = 0; t < plan.slabs(); ++t) {
-      const auto [from, to] = plan.slabRange(t);
-      if (x1 > from && x0 < to) plan.slab_loaded[t] += profile.count[b];
-    }
   }
   return {};
 }
@@ -284,25 +253,23 @@ std::string meshSlab(const SlabPlan& plan, int s, const pcl_ipd::Parameters& par
   const auto global = [&](const std::array<int, 3>& t) -> Tri {
     return {ids[t[0]], ids[t[1]], ids[t[2]]};
   };
-  std::vector<char> rim_at(along.size(), 0); // 1: after, 2: before
   for (std::size_t k = 0; k < n; ++k) {
     const auto& t = res.triangles[k];
-    if (state[k] == RimSplit::kWritten) {
+    if (state[k] == RimSplit::kWritten)
       out.written.push_back(global(t));
-    } else if (state[k] == RimSplit::kCarried) {
+    else if (state[k] == RimSplit::kCarried)
       out.after.triangles.push_back(global(t));
-      for (const int v : t) rim_at[v] |= 1;
-    } else if (state[k] == kBefore) {
+    else if (state[k] == kBefore)
       out.before.triangles.push_back(global(t));
-      for (const int v : t) rim_at[v] |= 2;
-    }
   }
   // A rim's vertices outside its band are finished: the seam adds nothing at them.
-  for (std::size_t v = 0; v < along.size(); ++v) {
-    if ((rim_at[v] & 1) && along[v] < plan.seams[s].before()) out.after.finished.push_back(ids[v]);
-    if ((rim_at[v] & 2) && along[v] > plan.seams[s - 1].after())
-      out.before.finished.push_back(ids[v]);
-  }
+  const auto finished = [&](char rim, const Seam& seam, std::vector<std::uint32_t>& to) {
+    for (const int v : rimFinished(res.triangles, state, rim, along.size(),
+                                   [&](int v) { return !seam.inBand(along[v]); }))
+      to.push_back(ids[v]);
+  };
+  if (s + 1 < plan.slabs()) finished(RimSplit::kCarried, plan.seams[s], out.after.finished);
+  if (s > 0) finished(kBefore, plan.seams[s - 1], out.before.finished);
   out.seconds = seconds(start);
   return {};
 }
@@ -338,7 +305,7 @@ std::string stitchSeam(const SlabPlan& plan, int j, const Rim& left, const Rim& 
           [&](std::uint64_t i, const Eigen::Vector3d& p) {
             while (r < rim_points.size() && rim_points[r] < i) ++r;
             const bool rim = r < rim_points.size() && rim_points[r] == i;
-            if (rim || (p[plan.axis] >= lo && p[plan.axis] <= hi)) {
+            if (rim || seam.inBand(p[plan.axis])) {
               ids.push_back(static_cast<std::uint32_t>(i));
               pts.push_back(p);
             }
@@ -350,7 +317,7 @@ std::string stitchSeam(const SlabPlan& plan, int j, const Rim& left, const Rim& 
   if (!std::includes(ids.begin(), ids.end(), rim_points.begin(), rim_points.end()))
     return task + ": a rim vertex is not a usable point of the input";
 
-  // trimRim() kept each rim on its side of the cut; checked, as the plan may not be this one's.
+  // Each slab holds its points up to the cut alone, so its rim lies on its side; checked.
   const auto extent = [&](const Rim& rim) {
     double a = std::numeric_limits<double>::infinity(), b = -a;
     for (const Tri& t : rim.triangles)

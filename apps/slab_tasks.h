@@ -27,6 +27,8 @@ struct Seam {
   double halfWidth() const;
   double before() const { return cut - halfWidth(); } ///< where the band begins
   double after() const { return cut + halfWidth(); }  ///< and ends
+  /// The one test of a point being in the band, for the slabs' rims and the seam's points.
+  bool inBand(double x) const;
 };
 
 /// \brief How a cloud is cut into slabs across its longest axis: data alone decides it.
@@ -44,7 +46,7 @@ struct SlabPlan {
   std::vector<std::string> warnings;
 
   int slabs() const { return static_cast<int>(seams.size()) + 1; }
-  /// The range of the axis slab s loads: its own, and an overlap beyond each band.
+  /// The range of the axis slab s holds, [lo, hi): from cut to cut.
   std::pair<double, double> slabRange(int s) const;
 };
 

@@ -16,6 +16,8 @@
 #include <filesystem>
 #include <limits>
 
+#include <unistd.h>
+
 namespace pcl_ipd_cli {
 
 std::string openPointSource(const std::vector<std::string>& paths, PointSource& source) {
@@ -132,10 +134,69 @@ double medianSpacing(const std::vector<Eigen::Vector3d>& points) {
   pcl_ipd::nearestNeighbours(points, 1, nearest);
   std::vector<double> d;
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (nearest[i] >= 0) d.push_back((points[i] - points[nearest[i]]).norm());
+    if (nearest[i] >= 0) {
+      const double x = (points[i] - points[nearest[i]]).norm();
+      if (x > 0) d.push_back(x); // copies say nothing of the spacing
+    }
   if (d.empty()) return 0;
   std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
   return d[d.size() / 2];
+}
+
+std::string spacingsAtCuts(const PointSource& source, const CloudProfile& profile,
+                           const std::vector<int>& cut_bins, std::vector<double>& spacings,
+                           const std::atomic<bool>* cancel) {
+  constexpr std::uint64_t kSample = 20000;
+  constexpr int kBins = CloudProfile::kBins;
+  const int cuts = static_cast<int>(cut_bins.size());
+  spacings.assign(cuts, 0);
+  if (cuts == 0) return {};
+  // The bins about each cut holding kSample points or more, and every stride-th of their points.
+  std::vector<std::vector<int>> bands_at(kBins);
+  std::vector<std::uint64_t> stride(cuts, 1), seen(cuts, 0);
+  for (int j = 0; j < cuts; ++j) {
+    int a = cut_bins[j], b = cut_bins[j];
+    std::uint64_t n = 0;
+    while (n < kSample && (a > 0 || b < kBins)) {
+      if (a > 0) n += profile.count[--a];
+      if (b < kBins) n += profile.count[b++];
+    }
+    stride[j] = std::max<std::uint64_t>(1, n / kSample);
+    for (int k = a; k < b; ++k) bands_at[k].push_back(j);
+  }
+  std::vector<std::vector<Eigen::Vector3d>> band(cuts);
+  if (std::string e = scanPoints(
+          source,
+          [&](std::uint64_t, const Eigen::Vector3d& p) {
+            for (const int j : bands_at[profile.bin(p[profile.axis])])
+              if (seen[j]++ % stride[j] == 0) band[j].push_back(p);
+          },
+          cancel);
+      !e.empty())
+    return e;
+  const double fallback =
+      profile.extent / std::sqrt(static_cast<double>(std::max<std::uint64_t>(1, profile.usable)));
+  for (int j = 0; j < cuts; ++j) {
+    // A sample of every stride-th point is that much sparser: spacings go as 1/sqrt(density)
+    // on a surface.
+    spacings[j] = medianSpacing(band[j]) / std::sqrt(static_cast<double>(stride[j]));
+    if (!(spacings[j] > 0)) spacings[j] = fallback;
+    band[j] = {};
+  }
+  return {};
+}
+
+std::vector<int> rimFinished(const std::vector<std::array<int, 3>>& tris,
+                             const std::vector<char>& state, char rim, std::size_t vertices,
+                             const std::function<bool(int)>& outside) {
+  std::vector<char> on(vertices, 0);
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    if (state[t] == rim)
+      for (const int v : tris[t]) on[v] = 1;
+  std::vector<int> out;
+  for (std::size_t v = 0; v < vertices; ++v)
+    if (on[v] && outside(static_cast<int>(v))) out.push_back(static_cast<int>(v));
+  return out;
 }
 
 namespace {
@@ -248,14 +309,10 @@ bool splitInZone(const std::vector<std::array<int, 3>>& tris, const std::vector<
       changed = true;
     }
   }
-  std::vector<char> carried_at(along.size(), 0);
-  for (std::size_t z = 0; z < rim.size(); ++z) {
+  for (std::size_t z = 0; z < rim.size(); ++z)
     out.state[rim.triangle(static_cast<int>(z))] = rim.state(static_cast<int>(z));
-    if (rim.state(static_cast<int>(z)) == RimSplit::kCarried)
-      for (const int v : tris[rim.triangle(static_cast<int>(z))]) carried_at[v] = 1;
-  }
-  for (std::size_t v = 0; v < along.size(); ++v)
-    if (carried_at[v] && !near(static_cast<int>(v))) out.finished.push_back(static_cast<int>(v));
+  out.finished = rimFinished(tris, out.state, RimSplit::kCarried, along.size(),
+                             [&](int v) { return !near(v); });
   return true;
 }
 
@@ -318,17 +375,18 @@ void keepOneFan(const std::vector<std::array<int, 3>>& tris, std::size_t vertice
                 std::vector<char>& state, std::vector<int> touched) {
   if (touched.empty()) return;
   // The triangles at each vertex.
-  std::vector<int> start(vertices + 1, 0), at(3 * tris.size());
+  std::vector<std::size_t> start(vertices + 1, 0);
+  std::vector<int> at(3 * tris.size());
   for (const auto& x : tris)
     for (const int v : x) ++start[v + 1];
   for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
-  std::vector<int> fill(start.begin(), start.end() - 1);
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
   for (std::size_t t = 0; t < tris.size(); ++t)
     for (const int v : tris[t]) at[fill[v]++] = static_cast<int>(t);
   // Keeps the largest fan (the first of equals) of those `in` at v.
   const auto keepOne = [&](int v, auto in) {
     std::vector<int> mine;
-    for (int k = start[v]; k < start[v + 1]; ++k)
+    for (std::size_t k = start[v]; k < start[v + 1]; ++k)
       if (in(at[k])) mine.push_back(at[k]);
     const auto fans = fansAt(tris, v, mine);
     if (fans.size() <= 1) return;
@@ -347,7 +405,7 @@ void keepOneFan(const std::vector<std::array<int, 3>>& tris, std::size_t vertice
     touched.pop_back();
     keepOne(v, [&](int t) { return state[t] != RimSplit::kDropped; });
     std::vector<char> rims;
-    for (int k = start[v]; k < start[v + 1]; ++k) {
+    for (std::size_t k = start[v]; k < start[v + 1]; ++k) {
       const char c = state[at[k]];
       if (c != RimSplit::kWritten && c != RimSplit::kDropped &&
           std::find(rims.begin(), rims.end(), c) == rims.end())
@@ -361,7 +419,12 @@ FaceStream::FaceStream(std::string output)
     : output_(std::move(output)), partial_(output_ + ".partial"), faces_path_(output_ + ".faces") {}
 
 FaceStream::~FaceStream() {
+  abort();
+}
+
+void FaceStream::abort() {
   if (faces_) std::fclose(faces_);
+  faces_ = nullptr;
   std::error_code ec;
   std::filesystem::remove(faces_path_, ec);
   if (!done_) std::filesystem::remove(partial_, ec);
@@ -430,6 +493,8 @@ std::string FaceStream::finish(const PointSource& source, const std::string& com
     ok = ok && !std::ferror(in) && copied == count_ * kFaceBytes;
     std::fclose(in);
   }
+  // On disk before it is renamed into place: a crash must not leave a short file looking whole.
+  ok = std::fflush(out) == 0 && ::fsync(::fileno(out)) == 0 && ok;
   ok = std::fclose(out) == 0 && ok;
   if (!e.empty()) return e;
   if (!ok) return "cannot write '" + partial_ + "' (disk full?)";

@@ -68,8 +68,16 @@ struct CloudProfile {
 std::string profileCloud(const PointSource& source, CloudProfile& profile,
                          const std::atomic<bool>* cancel = nullptr);
 
-/// Median distance to the nearest other point, over `points` (0 for fewer than two).
+/// Median distance to the nearest other point, over `points`, copies left out (0 for fewer than
+/// two distinct points).
 double medianSpacing(const std::vector<Eigen::Vector3d>& points);
+
+/// \brief The median spacing about each cut (at bin edges `cut_bins`), from about 20,000 points
+/// of the bins nearest it (every n-th of them, where a bin is dense), read in one pass. A cut
+/// with too few points gets the extent / sqrt(points) of the whole cloud.
+std::string spacingsAtCuts(const PointSource& source, const CloudProfile& profile,
+                           const std::vector<int>& cut_bins, std::vector<double>& spacings,
+                           const std::atomic<bool>* cancel = nullptr);
 
 /// \brief A piece's triangles near one of its cuts, in three.
 struct RimSplit {
@@ -77,6 +85,12 @@ struct RimSplit {
   std::vector<char> state;   ///< per triangle
   std::vector<int> finished; ///< carried vertices before rim_from, which get no new triangle
 };
+
+/// \brief The vertices of the triangles in `state` `rim` for which `outside(v)`: those of a rim
+/// outside the region the next piece grows in, which are finished there. Ascending.
+std::vector<int> rimFinished(const std::vector<std::array<int, 3>>& tris,
+                             const std::vector<char>& state, char rim, std::size_t vertices,
+                             const std::function<bool(int)>& outside);
 
 /// \brief Splits a piece's triangles at a cut, for the piece beyond it to resume from. Points
 /// lie at `along[v]`, the piece before the cut and what follows beyond it (for the other side,
@@ -115,6 +129,8 @@ public:
   std::uint64_t count() const { return count_; }
   const std::string& scratch() const { return faces_path_; }
   std::string finish(const PointSource& source, const std::string& comment);
+  /// Removes what was written (as the destructor does, but now).
+  void abort();
 
 private:
   std::string output_, partial_, faces_path_;

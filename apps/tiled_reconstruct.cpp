@@ -48,8 +48,6 @@ constexpr double kCarrySpacings = 3;
 constexpr double kZoneSpacings = 12;
 /// A tile holds its slab and up to half as much again (overlap and rim).
 constexpr double kTileSlack = 1.5;
-/// The spacing of the first cut is measured on this many points about it.
-constexpr std::uint64_t kSpacingSample = 20000;
 constexpr std::uint64_t kMinTilePoints = 1000;
 /// The program, its libraries and buffers.
 constexpr std::uint64_t kFixedBytes = std::uint64_t{96} << 20;
@@ -112,24 +110,14 @@ std::string reconstructTiled(const std::string& input, const std::string& output
   const auto cutBefore = [&](int t) { return hist.edge(first_bin[t]); };
 
   // The spacing at the first cut, for the first overlap; later ones use the tile before.
-  double spacing = 0;
+  double spacing = hist.extent / std::sqrt(static_cast<double>(report.usable));
   if (tile_count > 1) {
-    int a = first_bin[1], b = first_bin[1];
-    std::uint64_t n = 0;
-    while (n < kSpacingSample && (a > 0 || b < kBins)) {
-      if (a > 0) n += hist.count[--a];
-      if (b < kBins) n += hist.count[b++];
-    }
-    std::vector<Eigen::Vector3d> band;
-    if (std::string e = scan([&](std::uint64_t, const Eigen::Vector3d& p) {
-          const int k = hist.bin(p[hist.axis]);
-          if (k >= a && k < b) band.push_back(p);
-        });
+    std::vector<double> at_cut;
+    if (std::string e = spacingsAtCuts(source, hist, {first_bin[1]}, at_cut, settings.cancel);
         !e.empty())
       return e;
-    spacing = medianSpacing(band);
+    spacing = at_cut[0];
   }
-  if (!(spacing > 0)) spacing = hist.extent / std::sqrt(static_cast<double>(report.usable));
 
   FaceStream writer(output);
   if (std::string e = writer.open(); !e.empty()) return e;

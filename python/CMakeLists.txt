@@ -44,7 +44,8 @@ set(PCL_IPD_PY_DIR
   "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages")
 install(TARGETS _pcl_ipd LIBRARY DESTINATION "${PCL_IPD_PY_DIR}/pcl_ipd")
 install(FILES ${PCL_IPD_PY_SOURCES} DESTINATION "${PCL_IPD_PY_DIR}/pcl_ipd")
-install(PROGRAMS pcl_ipd_dask DESTINATION "${CMAKE_INSTALL_BINDIR}")
+configure_file(pcl_ipd_dask.in "${CMAKE_CURRENT_BINARY_DIR}/pcl_ipd_dask" @ONLY)
+install(PROGRAMS "${CMAKE_CURRENT_BINARY_DIR}/pcl_ipd_dask" DESTINATION "${CMAKE_INSTALL_BINDIR}")
 
 if(PCL_IPD_BUILD_TESTS)
   add_test(NAME python_package

@@ -7,6 +7,7 @@
 
 #include "engine/blocks.h"
 #include <support/mesh_checker.h>
+#include <support/rng.h>
 #include <support/shapes.h>
 
 #include <gtest/gtest.h>
@@ -200,6 +201,32 @@ TEST(Blocks, BlockSizeIsValidated) {
   // A cloud smaller than two blocks is one block.
   const Sample s = sphere(3000, 6);
   EXPECT_EQ(pcl_ipd::reconstructPoints(s.points, {}, blocksOf(2000)).blocks, 1);
+}
+
+} // namespace
+} // namespace pcl_ipd_test
+
+namespace pcl_ipd_test {
+namespace {
+
+// Parameters::outward_centre reaches every block: seeds on a vertical wall, which neither up
+// nor a mesh nearby orients, face away from it in every block, so the whole wall does.
+TEST(Blocks, OutwardCentreOrientsEveryBlock) {
+  Rng rng(7);
+  Points wall;
+  for (int i = 0; i < 20000; ++i) wall.emplace_back(0.0, rng.uniform(0, 2), rng.uniform(0, 1));
+  for (const double side : {1.0, -1.0}) {
+    pcl_ipd::Parameters p = blocksOf(2000);
+    p.use_outward_centre = true;
+    p.outward_centre = Eigen::Vector3d(side * 5, 1, 0.5);
+    const pcl_ipd::Result r = pcl_ipd::reconstructPoints(wall, {}, p);
+    ASSERT_GT(r.blocks, 4);
+    ASSERT_GT(r.triangles.size(), 30000u);
+    for (const auto& t : r.triangles) {
+      const Eigen::Vector3d n = (wall[t[1]] - wall[t[0]]).cross(wall[t[2]] - wall[t[0]]);
+      ASSERT_LT(side * n.x(), 0) << "a triangle faces the centre";
+    }
+  }
 }
 
 } // namespace

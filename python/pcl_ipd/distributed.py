@@ -20,6 +20,7 @@ complete. With client=None the same tasks run one after another in this process.
 
 import operator
 import os
+import pickle
 import resource
 import time
 import uuid
@@ -34,19 +35,22 @@ DEFAULT_SLAB_POINTS = 1_000_000
 _SUFFIXES = (".ply", ".pcd")
 
 
-def input_files(inputs):
-    """The files a cloud is read from: a file, a directory (its .ply and .pcd files, by name)
-    or a list of files. Raises FileNotFoundError for what does not exist."""
+def input_files(inputs, exclude=None):
+    """The files a cloud is read from, as absolute paths (the workers may run elsewhere): a
+    file, a directory (its .ply and .pcd files by name, but for `exclude`, the output) or a
+    list of files. Raises FileNotFoundError for what does not exist."""
     if isinstance(inputs, (str, os.PathLike)):
         path = os.fspath(inputs)
         if os.path.isdir(path):
+            skip = os.path.abspath(exclude) if exclude is not None else None
             files = sorted(os.path.join(path, f) for f in os.listdir(path)
-                           if f.lower().endswith(_SUFFIXES))
+                           if f.lower().endswith(_SUFFIXES)
+                           and os.path.abspath(os.path.join(path, f)) != skip)
             if not files:
                 raise FileNotFoundError(f"'{path}' holds no .ply or .pcd files")
-            return files
+            return [os.path.abspath(f) for f in files]
         inputs = [path]
-    files = [os.fspath(f) for f in inputs]
+    files = [os.path.abspath(os.fspath(f)) for f in inputs]
     for f in files:
         if not os.path.isfile(f):
             raise FileNotFoundError(f"'{f}' does not exist or is not a file")
@@ -55,11 +59,11 @@ def input_files(inputs):
     return files
 
 
-def plan(inputs, slab_points=DEFAULT_SLAB_POINTS):
+def plan(inputs, slab_points=DEFAULT_SLAB_POINTS, exclude=None):
     """The slabs the input is cut into (reads it twice, and the bands about the cuts once)."""
     if not isinstance(slab_points, int) or isinstance(slab_points, bool) or slab_points < 1000:
         raise ValueError("slab_points must be an integer of at least 1000")
-    return _pcl_ipd.plan_slabs(input_files(inputs), slab_points)
+    return _pcl_ipd.plan_slabs(input_files(inputs, exclude), slab_points)
 
 
 def _peak_bytes():
@@ -105,101 +109,136 @@ def reconstruct_file(inputs, output, client=None, *, slab_points=DEFAULT_SLAB_PO
     client: a dask.distributed.Client (a LocalCluster's, or a scheduler's), or None to run the
     tasks here, one after another. slab_points: points a slab task meshes. k, theta_deg and
     the other options are reconstruct()'s (block_points, up, ...). progress: optional callable
-    taking a dict (stage "slabs" or "seams" as tasks finish, done, total); return False to
-    cancel: then no output is written and report.cancelled is set.
+    taking a dict (stage "slabs" or "seams", done, total, triangles) as the faces of each task
+    are written; a false answer (not None) cancels: then no output is written and
+    report.cancelled is set.
 
-    Returns a Report: points, usable, slabs, triangles, seconds, plan_seconds, warnings,
-    cancelled, tasks (per task: kind, index, loaded, seconds, peak_bytes, pid), rim_bytes (the
-    rims the seam tasks take in) and gathered_bytes (the faces brought to this process).
-    Raises FileNotFoundError or OSError when the input cannot be read, ValueError for a bad
-    option or input (and no output is written then either).
+    Returns a Report: ok, cancelled, message, points, usable, slabs, triangles, seconds,
+    plan_seconds, warnings, tasks (per task: kind, index, loaded, seconds, peak_bytes, pid),
+    rim_bytes (the rims the seam tasks take in) and gathered_bytes (the faces brought to this
+    process). Raises FileNotFoundError or OSError when the input cannot be read or the output
+    written, ValueError for a bad input or option, TypeError for an unknown one; the output
+    file then does not appear either.
     """
     start = time.monotonic()
     options = _options(k, theta_deg, options)
-    the_plan = plan(inputs, slab_points)
+    output = os.path.abspath(os.fspath(output))
+    if not os.access(os.path.dirname(output), os.W_OK):
+        raise PermissionError(f"cannot write '{output}': its directory is not writable")
+    the_plan = plan(inputs, slab_points, exclude=output)
     plan_seconds = time.monotonic() - start
-    stream = _pcl_ipd.FaceStream(os.fspath(output))
+    stream = _pcl_ipd.FaceStream(output, the_plan.points)
     n = the_plan.slabs
     tasks, warnings = [], list(the_plan.warnings)
     sizes = {"rim_bytes": 0, "gathered_bytes": 0}
-    cancelled = False
 
     def tell(stage, done, total):
-        nonlocal cancelled
-        if progress is not None and progress(dict(stage=stage, done=done, total=total)) is False:
-            cancelled = True
-        return not cancelled
+        if progress is None:
+            return True
+        go = progress(dict(stage=stage, done=done, total=total, triangles=stream.count))
+        return go is None or bool(go)
 
     def take(kind, index, result, faces):
         sizes["gathered_bytes"] += int(faces.nbytes)
         stream.add(faces)
         stats = dict(kind=kind, index=index)
-        stats.update(_stats(result) if isinstance(result, dict) else result)
+        stats.update(_stats(result))
         warnings.extend(stats.pop("warnings", []))
         tasks.append(stats)
 
-    if client is None:
-        prev = None
-        for s in range(n):
-            slab = _mesh_slab(the_plan, s, options)
-            if prev is not None:
-                sizes["rim_bytes"] += _rim_bytes(prev["after"]) + _rim_bytes(slab["before"])
-                seam = _stitch_seam(the_plan, s - 1, prev["after"], slab["before"], options)
-                if not tell("seams", s, n - 1):
-                    break
-                take("seam", s - 1, seam, seam["triangles"])
-            if not tell("slabs", s + 1, n):
-                break
-            # Slab s's own faces follow seam s - 1's, as they do on a cluster.
-            take("slab", s, slab, slab["written"])
-            prev = {"after": slab["after"]}
-    else:
-        cancelled = _run_on(client, the_plan, options, take, tell, sizes)
-
-    report = Report(points=the_plan.points, usable=the_plan.usable, slabs=n,
-                    triangles=stream.count, plan_seconds=plan_seconds, tasks=tasks,
-                    warnings=warnings, cancelled=cancelled, **sizes)
-    if not cancelled:
-        stream.finish(the_plan.paths, "pcl_ipd.distributed, %d slabs" % n)
+    done = False
+    try:
+        if client is None:
+            cancelled = _run_here(the_plan, options, take, tell, sizes)
+        else:
+            cancelled = _run_on(client, the_plan, options, take, tell, sizes)
+        report = Report(ok=not cancelled, cancelled=cancelled,
+                        message="cancelled" if cancelled else "", points=the_plan.points,
+                        usable=the_plan.usable, slabs=n, triangles=stream.count,
+                        plan_seconds=plan_seconds, tasks=tasks, warnings=warnings, **sizes)
+        if not cancelled:
+            stream.finish(the_plan.paths, "pcl_ipd.distributed, %d slabs" % n)
+        done = True
+    finally:
+        if not done or cancelled:
+            stream.abort()  # now, not when the frame holding it is collected
     report["seconds"] = time.monotonic() - start
     return report
 
 
+def _run_here(the_plan, options, take, tell, sizes):
+    """The tasks one after another, in the order their faces are written; True when
+    cancelled."""
+    n = the_plan.slabs
+    after = None
+    for s in range(n):
+        slab = _mesh_slab(the_plan, s, options)
+        if after is not None:
+            sizes["rim_bytes"] += _rim_bytes(after) + _rim_bytes(slab["before"])
+            seam = _stitch_seam(the_plan, s - 1, after, slab["before"], options)
+            take("seam", s - 1, seam, seam["triangles"])
+            if not tell("seams", s, n - 1):
+                return True
+        # Slab s's own faces follow seam s - 1's, as they do on a cluster.
+        take("slab", s, slab, slab["written"])
+        if not tell("slabs", s + 1, n):
+            return True
+        after = slab["after"]
+    return False
+
+
+def _plan_from(data):
+    return pickle.loads(data)
+
+
 def _run_on(client, the_plan, options, take, tell, sizes):
-    """Submits every task and writes their faces in order; True when cancelled."""
+    """Submits the tasks, a window of slabs ahead of the faces written (so that finished
+    slabs' faces do not pile up on the workers), and writes the faces in order; True when
+    cancelled."""
     n = the_plan.slabs
     run = uuid.uuid4().hex[:12]
-    plan_future = client.scatter(the_plan, broadcast=True)
-    slabs = [client.submit(_mesh_slab, plan_future, s, options, key=f"pcl_ipd-slab-{run}-{s}",
-                           pure=False) for s in range(n)]
-    part = lambda f, name, s: client.submit(operator.itemgetter(name), f,
-                                            key=f"pcl_ipd-{name}-{run}-{s}")
-    written = [part(f, "written", s) for s, f in enumerate(slabs)]
-    stats = [client.submit(_stats, f, key=f"pcl_ipd-slabstats-{run}-{s}")
-             for s, f in enumerate(slabs)]
-    afters = [part(f, "after", s) for s, f in enumerate(slabs[:-1])]
-    befores = [part(f, "before", s) for s, f in enumerate(slabs) if s > 0]
-    seams = [client.submit(_stitch_seam, plan_future, j, afters[j], befores[j], options,
-                           key=f"pcl_ipd-seam-{run}-{j}", pure=False) for j in range(n - 1)]
-    rim_sizes = [client.submit(_rim_bytes, f, key=f"pcl_ipd-rimbytes-{run}-{i}")
-                 for i, f in enumerate(afters + befores)]
-    # The slabs' whole results are needed only by the tasks just submitted: the scheduler keeps
-    # them until those are done, and frees them then.
-    del slabs, afters, befores
+    # A task, not scattered data: if every worker holding the plan dies, Dask makes it again.
+    plan_future = client.submit(_plan_from, pickle.dumps(the_plan), key=f"pcl_ipd-plan-{run}",
+                                pure=False)
+    window = max(4, 2 * sum(client.nthreads().values()))
+    written, stats, afters, befores, seams, rim_sizes = {}, {}, {}, {}, {}, []
+
+    def submit_slab(s):
+        f = client.submit(_mesh_slab, plan_future, s, options, key=f"pcl_ipd-slab-{run}-{s}",
+                          pure=False)
+        part = lambda name: client.submit(operator.itemgetter(name), f,
+                                          key=f"pcl_ipd-{name}-{run}-{s}")
+        written[s], stats[s] = part("written"), client.submit(
+            _stats, f, key=f"pcl_ipd-slabstats-{run}-{s}")
+        if s + 1 < n:
+            afters[s] = part("after")
+            rim_sizes.append(client.submit(_rim_bytes, afters[s], key=f"pcl_ipd-ra-{run}-{s}"))
+        if s > 0:
+            befores[s] = part("before")
+            rim_sizes.append(client.submit(_rim_bytes, befores[s], key=f"pcl_ipd-rb-{run}-{s}"))
+            seams[s - 1] = client.submit(_stitch_seam, plan_future, s - 1, afters.pop(s - 1),
+                                         befores.pop(s), options,
+                                         key=f"pcl_ipd-seam-{run}-{s - 1}", pure=False)
+        # The slab's whole result is needed only by the tasks just submitted: the scheduler
+        # keeps it until those are done, and frees it then.
+
+    submitted = 0
     try:
         for s in range(n):
+            while submitted < min(n, s + window):
+                submit_slab(submitted)
+                submitted += 1
             if s > 0:
-                seam = seams[s - 1].result()
-                seams[s - 1] = None
+                seam = seams.pop(s - 1).result()
+                take("seam", s - 1, seam, seam.pop("triangles"))
                 if not tell("seams", s, n - 1):
                     return True
-                take("seam", s - 1, seam, seam.pop("triangles"))
-            faces = written[s].result()
-            written[s] = None
+            faces = written.pop(s).result()
+            take("slab", s, stats.pop(s).result(), faces)
             if not tell("slabs", s + 1, n):
                 return True
-            take("slab", s, stats[s].result(), faces)
         sizes["rim_bytes"] += sum(client.gather(rim_sizes))
         return False
     finally:
-        client.cancel([f for f in written + seams + stats + rim_sizes if f is not None])
+        client.cancel([f for d in (written, stats, afters, befores, seams) for f in d.values()]
+                      + rim_sizes + [plan_future])

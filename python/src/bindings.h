@@ -6,6 +6,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
+#include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -23,6 +26,16 @@ template <class T, class V> py::array handOver(V&& v, std::vector<py::ssize_t> s
   py::capsule free(owned, [](void* p) { delete static_cast<V*>(p); });
   return py::array_t<T>(shape, reinterpret_cast<const T*>(owned->data()), free);
 }
+
+/// An (M, 3) integer array of faces, each index below `points`; ValueError naming `what` else.
+std::vector<std::array<int, 3>> toFaces(const py::handle& obj, const char* what,
+                                        std::int64_t points);
+/// A 1-d integer array of point indices below `points`.
+std::vector<int> toIndices(const py::handle& obj, const char* what, std::int64_t points);
+
+/// The library's message as the Python exception for it: MemoryError when out of memory,
+/// OSError for a file that cannot be read or written, ValueError for the rest.
+[[noreturn]] void raiseProblem(const std::string& message);
 
 /// The slab tasks' functions and classes.
 void bindSlabs(py::module_& m);

@@ -161,6 +161,57 @@ pcl_ipd::Parameters pcl_ipd_py::toParameters(const py::dict& options) {
   return p;
 }
 
+std::vector<std::array<int, 3>> pcl_ipd_py::toFaces(const py::handle& obj, const char* what,
+                                                    std::int64_t points) {
+  const py::array raw = py::array::ensure(obj);
+  if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
+    throw py::value_error(std::string(what) + " must be an integer array of faces of shape (M, 3)");
+  const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw);
+  if (!f || f.ndim() != 2 || f.shape(1) != 3)
+    throw py::value_error(std::string(what) + " must be an array of faces of shape (M, 3)");
+  const auto v = f.unchecked<2>();
+  std::vector<std::array<int, 3>> out(static_cast<std::size_t>(v.shape(0)));
+  for (py::ssize_t i = 0; i < v.shape(0); ++i)
+    for (int s = 0; s < 3; ++s) {
+      if (v(i, s) < 0 || v(i, s) >= points)
+        throw py::value_error(std::string(what) + " face " + std::to_string(i) +
+                              " indexes no point");
+      out[i][s] = static_cast<int>(v(i, s));
+    }
+  return out;
+}
+
+std::vector<int> pcl_ipd_py::toIndices(const py::handle& obj, const char* what,
+                                       std::int64_t points) {
+  const py::array raw = py::array::ensure(obj);
+  if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u') || raw.ndim() != 1)
+    throw py::value_error(std::string(what) + " must be a 1-d integer array of point indices");
+  // The converted array must outlive the view into it.
+  const auto converted = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw);
+  const auto f = converted.unchecked<1>();
+  std::vector<int> out(static_cast<std::size_t>(f.shape(0)));
+  for (py::ssize_t i = 0; i < f.shape(0); ++i) {
+    if (f(i) < 0 || f(i) >= points)
+      throw py::value_error(std::string(what) + " point " + std::to_string(i) +
+                            " indexes no point");
+    out[i] = static_cast<int>(f(i));
+  }
+  return out;
+}
+
+void pcl_ipd_py::raiseProblem(const std::string& message) {
+  if (message.rfind("out of memory", 0) == 0 ||
+      message.find(": out of memory") != std::string::npos)
+    throw std::bad_alloc(); // MemoryError
+  if (message.find("cannot read") != std::string::npos ||
+      message.find("cannot write") != std::string::npos ||
+      message.find("cannot rename") != std::string::npos) {
+    PyErr_SetString(PyExc_OSError, message.c_str());
+    throw py::error_already_set();
+  }
+  throw py::value_error(message);
+}
+
 namespace {
 using pcl_ipd_py::handOver;
 using pcl_ipd_py::toParameters;
@@ -246,10 +297,7 @@ py::dict report(pcl_ipd::Result& r, double engine_seconds, bool interrupted) {
 // The faces and the report; raises what the run could not do.
 py::tuple finish(pcl_ipd::Result r, ProgressBridge& bridge, double seconds) {
   if (bridge.error) throw std::move(*bridge.error);
-  if (!r.ok && !r.cancelled) {
-    if (r.message.rfind("out of memory", 0) == 0) throw std::bad_alloc(); // MemoryError
-    throw py::value_error(r.message);
-  }
+  if (!r.ok && !r.cancelled) pcl_ipd_py::raiseProblem(r.message);
   if (bridge.interrupted) r.message = "interrupted (Ctrl-C)";
   const auto m = static_cast<py::ssize_t>(r.triangles.size());
   static_assert(sizeof(std::array<int, 3>) == 3 * sizeof(std::int32_t), "faces are (M, 3) int32");
@@ -285,35 +333,12 @@ py::tuple reconstruct(const py::object& points, const py::object& normals, const
   const pcl_ipd::Parameters params = toParameters(options);
   pcl_ipd::GivenMesh given;
   given.trusted = trusted;
-  if (!mesh.is_none()) {
-    const py::array raw = py::array::ensure(mesh);
-    if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
-      throw py::value_error("mesh must be an integer array of faces of shape (M, 3)");
-    const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw);
-    if (!f || f.ndim() != 2 || f.shape(1) != 3)
-      throw py::value_error("mesh must be an array of faces of shape (M, 3)");
-    const auto v = f.unchecked<2>();
-    for (py::ssize_t i = 0; i < v.shape(0); ++i) {
-      std::array<int, 3> t;
-      for (int s = 0; s < 3; ++s) {
-        if (v(i, s) < 0 || v(i, s) >= static_cast<std::int64_t>(pts.size()))
-          throw py::value_error("mesh face " + std::to_string(i) + " indexes no point");
-        t[s] = static_cast<int>(v(i, s));
-      }
-      given.triangles.push_back(t);
-    }
-  }
+  if (!mesh.is_none())
+    given.triangles = pcl_ipd_py::toFaces(mesh, "mesh", static_cast<std::int64_t>(pts.size()));
   if (!finished.is_none()) {
     if (mesh.is_none()) throw py::value_error("finished points need the mesh they belong to");
-    const py::array raw = py::array::ensure(finished);
-    if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u') || raw.ndim() != 1)
-      throw py::value_error("finished must be a 1-d integer array of point indices");
-    const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw).unchecked<1>();
-    for (py::ssize_t i = 0; i < f.shape(0); ++i) {
-      if (f(i) < 0 || f(i) >= static_cast<std::int64_t>(pts.size()))
-        throw py::value_error("finished point " + std::to_string(i) + " indexes no point");
-      given.finished.push_back(static_cast<int>(f(i)));
-    }
+    given.finished =
+        pcl_ipd_py::toIndices(finished, "finished", static_cast<std::int64_t>(pts.size()));
   }
   return runEngine(progress, [&](const pcl_ipd::EngineCallbacks& callbacks) {
     return pcl_ipd::resumeFromMesh(pts, nrm, given, params, callbacks);

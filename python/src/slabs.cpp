@@ -27,36 +27,27 @@ py::array faces(std::vector<Tri>&& tris) {
   return handOver<std::int32_t>(std::move(tris), {m, 3});
 }
 
-// Faces of point ids back from numpy (as mesh_slab made them, or anything else, checked).
-std::vector<Tri> toTris(const py::object& obj, const char* what) {
-  const auto a = py::array_t<std::int64_t, py::array::forcecast>::ensure(obj);
-  if (!a || a.ndim() != 2 || a.shape(1) != 3)
-    throw py::value_error(std::string(what) + " must be faces of shape (M, 3)");
-  const auto v = a.unchecked<2>();
-  std::vector<Tri> out(static_cast<std::size_t>(v.shape(0)));
-  for (py::ssize_t i = 0; i < v.shape(0); ++i)
-    for (int s = 0; s < 3; ++s) {
-      if (v(i, s) < 0 || v(i, s) > std::numeric_limits<std::int32_t>::max())
-        throw py::value_error(std::string(what) + " face " + std::to_string(i) +
-                              " indexes no point");
-      out[i][s] = static_cast<std::uint32_t>(v(i, s));
-    }
+// Faces of point ids back from numpy, checked as the engine's own calls check them.
+std::vector<Tri> toTris(const py::handle& obj, const char* what, std::int64_t points) {
+  std::vector<Tri> out;
+  for (const auto& t : toFaces(obj, what, points))
+    out.push_back({static_cast<std::uint32_t>(t[0]), static_cast<std::uint32_t>(t[1]),
+                   static_cast<std::uint32_t>(t[2])});
   return out;
 }
 
-Rim toRim(const py::object& rim) {
-  const auto t = py::cast<py::tuple>(rim);
+Rim toRim(const py::handle& rim, std::int64_t points) {
+  py::tuple t;
+  try {
+    t = py::cast<py::tuple>(rim);
+  } catch (const py::cast_error&) {
+    throw py::type_error("a rim is a tuple (faces, finished)");
+  }
   if (t.size() != 2) throw py::value_error("a rim is (faces, finished)");
   Rim out;
-  out.triangles = toTris(t[0], "rim");
-  const auto f = py::array_t<std::int64_t, py::array::forcecast>::ensure(t[1]);
-  if (!f || f.ndim() != 1) throw py::value_error("a rim's finished points must be 1-d");
-  const auto v = f.unchecked<1>();
-  for (py::ssize_t i = 0; i < v.shape(0); ++i) {
-    if (v(i) < 0 || v(i) > std::numeric_limits<std::int32_t>::max())
-      throw py::value_error("a rim's finished point indexes no point");
-    out.finished.push_back(static_cast<std::uint32_t>(v(i)));
-  }
+  out.triangles = toTris(t[0], "rim", points);
+  for (const int v : toIndices(t[1], "rim finished", points))
+    out.finished.push_back(static_cast<std::uint32_t>(v));
   return out;
 }
 
@@ -66,40 +57,36 @@ py::tuple fromRim(Rim&& rim) {
                         handOver<std::uint32_t>(std::move(rim.finished), {n}));
 }
 
-// A task's failure: a file it cannot read is OSError, the rest ValueError.
-[[noreturn]] void raise(const std::string& problem) {
-  if (problem.find("cannot read") != std::string::npos ||
-      problem.find("cannot write") != std::string::npos ||
-      problem.find("No such file") != std::string::npos) {
-    PyErr_SetString(PyExc_OSError, problem.c_str());
-    throw py::error_already_set();
-  }
-  throw py::value_error(problem);
-}
+// Pickled plans say what made them: workers of another build would draw other bands.
+constexpr int kPlanVersion = 1;
 
 py::tuple planState(const SlabPlan& p) {
   std::vector<std::pair<double, double>> seams;
   for (const auto& s : p.seams) seams.emplace_back(s.cut, s.spacing);
-  return py::make_tuple(p.paths, p.axis, seams, p.slab_points, p.slab_loaded, p.chunk_range,
-                        p.points, p.usable, p.warnings,
+  return py::make_tuple(kPlanVersion, pcl_ipd_cli::Seam{0, 1}.halfWidth(), p.paths, p.axis, seams,
+                        p.slab_points, p.chunk_range, p.points, p.usable, p.warnings,
                         py::make_tuple(p.centroid.x(), p.centroid.y(), p.centroid.z()));
 }
 
 SlabPlan planFromState(const py::tuple& t) {
-  if (t.size() != 10) throw py::value_error("not a pickled SlabPlan");
+  if (t.size() != 11 || t[0].cast<int>() != kPlanVersion ||
+      t[1].cast<double>() != pcl_ipd_cli::Seam{0, 1}.halfWidth())
+    throw py::value_error("a SlabPlan pickled by another version of pcl_ipd");
   SlabPlan p;
-  p.paths = t[0].cast<std::vector<std::string>>();
-  p.axis = t[1].cast<int>();
-  for (const auto& [cut, spacing] : t[2].cast<std::vector<std::pair<double, double>>>())
+  p.paths = t[2].cast<std::vector<std::string>>();
+  p.axis = t[3].cast<int>();
+  for (const auto& [cut, spacing] : t[4].cast<std::vector<std::pair<double, double>>>())
     p.seams.push_back({cut, spacing});
-  p.slab_points = t[3].cast<std::vector<std::uint64_t>>();
-  p.slab_loaded = t[4].cast<std::vector<std::uint64_t>>();
-  p.chunk_range = t[5].cast<std::vector<std::pair<double, double>>>();
-  p.points = t[6].cast<std::uint64_t>();
-  p.usable = t[7].cast<std::uint64_t>();
-  p.warnings = t[8].cast<std::vector<std::string>>();
-  const auto c = t[9].cast<std::tuple<double, double, double>>();
+  p.slab_points = t[5].cast<std::vector<std::uint64_t>>();
+  p.chunk_range = t[6].cast<std::vector<std::pair<double, double>>>();
+  p.points = t[7].cast<std::uint64_t>();
+  p.usable = t[8].cast<std::uint64_t>();
+  p.warnings = t[9].cast<std::vector<std::string>>();
+  const auto c = t[10].cast<std::tuple<double, double, double>>();
   p.centroid = Eigen::Vector3d(std::get<0>(c), std::get<1>(c), std::get<2>(c));
+  if (p.axis < 0 || p.axis > 2 || p.slab_points.size() != p.seams.size() + 1 ||
+      p.chunk_range.size() != (p.points + pcl_ipd_cli::kPointChunk - 1) / pcl_ipd_cli::kPointChunk)
+    throw py::value_error("not a SlabPlan");
   return p;
 }
 
@@ -110,7 +97,7 @@ SlabPlan planSlabs(const std::vector<std::string>& paths, std::uint64_t slab_poi
     py::gil_scoped_release nogil;
     problem = pcl_ipd_cli::planSlabs(paths, slab_points, plan);
   }
-  if (!problem.empty()) raise(problem);
+  if (!problem.empty()) raiseProblem(problem);
   return plan;
 }
 
@@ -122,7 +109,7 @@ py::dict meshSlab(const SlabPlan& plan, int s, const py::dict& options) {
     py::gil_scoped_release nogil;
     problem = pcl_ipd_cli::meshSlab(plan, s, params, {}, out);
   }
-  if (!problem.empty()) raise(problem);
+  if (!problem.empty()) raiseProblem(problem);
   py::dict d;
   d["written"] = faces(std::move(out.written));
   d["before"] = fromRim(std::move(out.before));
@@ -136,14 +123,15 @@ py::dict meshSlab(const SlabPlan& plan, int s, const py::dict& options) {
 py::dict stitchSeam(const SlabPlan& plan, int j, const py::object& left, const py::object& right,
                     const py::dict& options) {
   const pcl_ipd::Parameters params = toParameters(options);
-  const Rim l = toRim(left), r = toRim(right);
+  const auto points = static_cast<std::int64_t>(plan.points);
+  const Rim l = toRim(left, points), r = toRim(right, points);
   pcl_ipd_cli::SeamMesh out;
   std::string problem;
   {
     py::gil_scoped_release nogil;
     problem = pcl_ipd_cli::stitchSeam(plan, j, l, r, params, {}, out);
   }
-  if (!problem.empty()) raise(problem);
+  if (!problem.empty()) raiseProblem(problem);
   py::dict d;
   d["triangles"] = faces(std::move(out.triangles));
   d["loaded"] = out.loaded;
@@ -155,27 +143,30 @@ py::dict stitchSeam(const SlabPlan& plan, int j, const py::object& left, const p
 // The output file, written as the faces come in; it appears only once finish() succeeds.
 class Stream {
 public:
-  explicit Stream(const std::string& output) : stream_(output) {
-    if (std::string e = stream_.open(); !e.empty()) raise(e);
+  Stream(const std::string& output, std::uint64_t points) : stream_(output), points_(points) {
+    if (std::string e = stream_.open(); !e.empty()) raiseProblem(e);
   }
   void add(const py::object& tris) {
-    const std::vector<Tri> t = toTris(tris, "faces");
+    const std::vector<Tri> t = toTris(tris, "faces", static_cast<std::int64_t>(points_));
     for (const Tri& x : t)
-      if (!stream_.add(x)) raise("cannot write '" + stream_.scratch() + "' (disk full?)");
+      if (!stream_.add(x)) raiseProblem("cannot write '" + stream_.scratch() + "' (disk full?)");
   }
+  void abort() { stream_.abort(); }
   std::uint64_t count() const { return stream_.count(); }
   void finish(const std::vector<std::string>& paths, const std::string& comment) {
     pcl_ipd_cli::PointSource source;
     std::string e = pcl_ipd_cli::openPointSource(paths, source);
+    if (e.empty() && source.count != points_) e = "the input has changed since it was planned";
     if (e.empty()) {
       py::gil_scoped_release nogil;
       e = stream_.finish(source, comment);
     }
-    if (!e.empty()) raise(e);
+    if (!e.empty()) raiseProblem(e);
   }
 
 private:
   pcl_ipd_cli::FaceStream stream_;
+  std::uint64_t points_;
 };
 
 } // namespace
@@ -193,7 +184,6 @@ void bindSlabs(py::module_& m) {
                                return out;
                              })
       .def_readonly("slab_points", &SlabPlan::slab_points)
-      .def_readonly("slab_loaded", &SlabPlan::slab_loaded)
       .def_readonly("points", &SlabPlan::points)
       .def_readonly("usable", &SlabPlan::usable)
       .def_readonly("warnings", &SlabPlan::warnings)
@@ -205,8 +195,9 @@ void bindSlabs(py::module_& m) {
   m.def("stitch_seam", &stitchSeam, py::arg("plan"), py::arg("seam"), py::arg("left"),
         py::arg("right"), py::arg("options"));
   py::class_<Stream>(m, "FaceStream")
-      .def(py::init<const std::string&>(), py::arg("output"))
+      .def(py::init<const std::string&, std::uint64_t>(), py::arg("output"), py::arg("points"))
       .def("add", &Stream::add, py::arg("faces"))
+      .def("abort", &Stream::abort)
       .def_property_readonly("count", &Stream::count)
       .def("finish", &Stream::finish, py::arg("paths"), py::arg("comment"));
 }

@@ -171,9 +171,34 @@ def test_cancel_writes_no_output(cloud, tmp_path):
     _, path, _, _ = cloud
     out = str(tmp_path / "cancelled.ply")
     report = pdist.reconstruct_file(path, out, slab_points=15_000,
-                                    progress=lambda p: p["done"] < 2)
+                                    progress=lambda p: p["done"] < 2 and p["triangles"] >= 0)
     assert report.cancelled
     assert not any(f.startswith("cancelled.ply") for f in os.listdir(tmp_path))
+
+
+def test_an_error_mid_run_leaves_nothing(cloud, tmp_path):
+    _, path, _, _ = cloud
+    out = str(tmp_path / "failed.ply")
+
+    def fail(p):
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        pdist.reconstruct_file(path, out, slab_points=15_000, progress=fail)
+    assert os.listdir(tmp_path) == []
+
+
+def test_relative_paths_and_output_in_the_input_directory(cloud, tmp_path, monkeypatch):
+    _, path, reference, _ = cloud
+    tiles = tmp_path / "tiles"
+    tiles.mkdir()
+    write_ply(str(tiles / "a.ply"), sphere(120_000, 1))
+    monkeypatch.chdir(tmp_path)
+    # The output lands among the tiles: a second run must not read it as one of them.
+    for _ in range(2):
+        pdist.reconstruct_file("tiles", "tiles/mesh.ply", slab_points=15_000)
+        assert same_file("tiles/mesh.ply", reference)
+    assert all(os.path.isabs(p) for p in pdist.plan("tiles", 15_000, "tiles/mesh.ply").paths)
 
 
 def test_cli(cloud, tmp_path):

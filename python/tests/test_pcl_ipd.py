@@ -149,6 +149,10 @@ def test_finished_points_get_no_new_triangle():
     new = faces[len(given):]
     assert not np.isin(new, rim).any()
     check_manifold(p, faces)
+    # Any integer dtype reads the same (a converted copy must outlive its view).
+    again, _ = pcl_ipd.reconstruct(p, mesh=given.astype(np.uint32), trusted=True,
+                                   finished=rim.astype(np.uint16))
+    assert np.array_equal(again, faces)
 
 
 def test_progress_cancels_with_a_valid_partial_mesh():

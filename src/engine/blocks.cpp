@@ -94,6 +94,8 @@ PreparedCloud sliceOf(const PreparedCloud& c, const Plan& plan, int b) {
   s.usable_count = static_cast<std::size_t>(m);
   s.spacing = c.spacing;
   s.centre = c.centre;
+  s.has_outward_centre = c.has_outward_centre;
+  s.outward_centre = c.outward_centre;
   return s;
 }
 

@@ -153,7 +153,15 @@ std::string spacingsAtCuts(const PointSource& source, const CloudProfile& profil
   if (cuts == 0) return {};
   // The bins about each cut holding kSample points or more, and every stride-th of their points.
   std::vector<std::vector<int>> bands_at(kBins);
-  std::vector<std::uint64_t> stride(cuts, 1), seen(cuts, 0);
+  std::vector<std::uint64_t> stride(cuts, 1);
+  // Every stride-th point by a hash of its id, not of its place in the file: a scan stored line
+  // by line, thinned in file order, would keep whole lines and read as denser than it is.
+  const auto keep = [](std::uint64_t x) {
+    x += 0x9e3779b97f4a7c15ull; // splitmix64's finaliser
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+  };
   for (int j = 0; j < cuts; ++j) {
     int a = cut_bins[j], b = cut_bins[j];
     std::uint64_t n = 0;
@@ -167,9 +175,9 @@ std::string spacingsAtCuts(const PointSource& source, const CloudProfile& profil
   std::vector<std::vector<Eigen::Vector3d>> band(cuts);
   if (std::string e = scanPoints(
           source,
-          [&](std::uint64_t, const Eigen::Vector3d& p) {
+          [&](std::uint64_t id, const Eigen::Vector3d& p) {
             for (const int j : bands_at[profile.bin(p[profile.axis])])
-              if (seen[j]++ % stride[j] == 0) band[j].push_back(p);
+              if (keep(id) % stride[j] == 0) band[j].push_back(p);
           },
           cancel);
       !e.empty())

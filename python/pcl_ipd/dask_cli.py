@@ -65,10 +65,16 @@ def main(argv=None):
         report = distributed.reconstruct_file(
             args.input, args.output, client, slab_points=args.slab_points, k=args.k,
             theta_deg=args.theta, progress=None if args.quiet else _bar)
-    except (OSError, ValueError) as e:
+    except (OSError, ValueError, MemoryError) as e:
         if not args.quiet:
             sys.stderr.write("\n")
-        sys.stderr.write(f"pcl_ipd_dask: {e}\n")
+        what = "out of memory: " if isinstance(e, MemoryError) else ""
+        sys.stderr.write(f"pcl_ipd_dask: {what}{e}\n")
+        return 1
+    except Exception as e:  # a task's failure on the cluster (KilledWorker, ...): one line
+        if type(e).__name__ not in ("KilledWorker", "CancelledError", "TimeoutError"):
+            raise
+        sys.stderr.write(f"\npcl_ipd_dask: the cluster failed: {type(e).__name__}: {e}\n")
         return 1
     finally:
         if client is not None:

@@ -80,6 +80,7 @@ def _mesh_slab(the_plan, s, options):
 
 def _stitch_seam(the_plan, j, left, right, options):
     r = _pcl_ipd.stitch_seam(the_plan, j, left, right, options)
+    r["rim_bytes"] = _rim_bytes(left) + _rim_bytes(right)
     r["peak_bytes"] = _peak_bytes()
     r["pid"] = os.getpid()
     return r
@@ -88,6 +89,7 @@ def _stitch_seam(the_plan, j, left, right, options):
 def _stats(result):
     return {k: v for k, v in result.items()
             if k not in ("written", "before", "after", "triangles")}
+
 
 
 def _rim_bytes(rim):
@@ -117,8 +119,9 @@ def reconstruct_file(inputs, output, client=None, *, slab_points=DEFAULT_SLAB_PO
     plan_seconds, warnings, tasks (per task: kind, index, loaded, seconds, peak_bytes, pid),
     rim_bytes (the rims the seam tasks take in) and gathered_bytes (the faces brought to this
     process). Raises FileNotFoundError or OSError when the input cannot be read or the output
-    written, ValueError for a bad input or option, TypeError for an unknown one; the output
-    file then does not appear either.
+    written, ValueError for a bad input or option, TypeError for an unknown one, MemoryError
+    when a task runs out of memory, and what Dask raises when the cluster fails (KilledWorker
+    after a task's workers died three times); the output file then does not appear either.
     """
     start = time.monotonic()
     options = _options(k, theta_deg, options)
@@ -140,6 +143,7 @@ def reconstruct_file(inputs, output, client=None, *, slab_points=DEFAULT_SLAB_PO
 
     def take(kind, index, result, faces):
         sizes["gathered_bytes"] += int(faces.nbytes)
+        sizes["rim_bytes"] += int(result.get("rim_bytes", 0))
         stream.add(faces)
         stats = dict(kind=kind, index=index)
         stats.update(_stats(result))
@@ -174,7 +178,6 @@ def _run_here(the_plan, options, take, tell, sizes):
     for s in range(n):
         slab = _mesh_slab(the_plan, s, options)
         if after is not None:
-            sizes["rim_bytes"] += _rim_bytes(after) + _rim_bytes(slab["before"])
             seam = _stitch_seam(the_plan, s - 1, after, slab["before"], options)
             take("seam", s - 1, seam, seam["triangles"])
             if not tell("seams", s, n - 1):
@@ -201,7 +204,7 @@ def _run_on(client, the_plan, options, take, tell, sizes):
     plan_future = client.submit(_plan_from, pickle.dumps(the_plan), key=f"pcl_ipd-plan-{run}",
                                 pure=False)
     window = max(4, 2 * sum(client.nthreads().values()))
-    written, stats, afters, befores, seams, rim_sizes = {}, {}, {}, {}, {}, []
+    written, stats, afters, befores, seams = {}, {}, {}, {}, {}
 
     def submit_slab(s):
         f = client.submit(_mesh_slab, plan_future, s, options, key=f"pcl_ipd-slab-{run}-{s}",
@@ -212,10 +215,8 @@ def _run_on(client, the_plan, options, take, tell, sizes):
             _stats, f, key=f"pcl_ipd-slabstats-{run}-{s}")
         if s + 1 < n:
             afters[s] = part("after")
-            rim_sizes.append(client.submit(_rim_bytes, afters[s], key=f"pcl_ipd-ra-{run}-{s}"))
         if s > 0:
             befores[s] = part("before")
-            rim_sizes.append(client.submit(_rim_bytes, befores[s], key=f"pcl_ipd-rb-{run}-{s}"))
             seams[s - 1] = client.submit(_stitch_seam, plan_future, s - 1, afters.pop(s - 1),
                                          befores.pop(s), options,
                                          key=f"pcl_ipd-seam-{run}-{s - 1}", pure=False)
@@ -237,8 +238,7 @@ def _run_on(client, the_plan, options, take, tell, sizes):
             take("slab", s, stats.pop(s).result(), faces)
             if not tell("slabs", s + 1, n):
                 return True
-        sizes["rim_bytes"] += sum(client.gather(rim_sizes))
         return False
     finally:
         client.cancel([f for d in (written, stats, afters, befores, seams) for f in d.values()]
-                      + rim_sizes + [plan_future])
+                      + [plan_future])

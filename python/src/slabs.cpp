@@ -57,7 +57,8 @@ py::tuple fromRim(Rim&& rim) {
                         handOver<std::uint32_t>(std::move(rim.finished), {n}));
 }
 
-// Pickled plans say what made them: workers of another build would draw other bands.
+// Pickled plans say what made them: workers of another build would draw other bands. Raise it
+// whenever a plan's or a task's rule changes (slab_tasks.cpp's constants among them).
 constexpr int kPlanVersion = 1;
 
 py::tuple planState(const SlabPlan& p) {
@@ -69,21 +70,26 @@ py::tuple planState(const SlabPlan& p) {
 }
 
 SlabPlan planFromState(const py::tuple& t) {
-  if (t.size() != 11 || t[0].cast<int>() != kPlanVersion ||
+  if (t.size() != 11 || !py::isinstance<py::int_>(t[0]) || t[0].cast<int>() != kPlanVersion ||
+      !py::isinstance<py::float_>(t[1]) ||
       t[1].cast<double>() != pcl_ipd_cli::Seam{0, 1}.halfWidth())
     throw py::value_error("a SlabPlan pickled by another version of pcl_ipd");
   SlabPlan p;
-  p.paths = t[2].cast<std::vector<std::string>>();
-  p.axis = t[3].cast<int>();
-  for (const auto& [cut, spacing] : t[4].cast<std::vector<std::pair<double, double>>>())
-    p.seams.push_back({cut, spacing});
-  p.slab_points = t[5].cast<std::vector<std::uint64_t>>();
-  p.chunk_range = t[6].cast<std::vector<std::pair<double, double>>>();
-  p.points = t[7].cast<std::uint64_t>();
-  p.usable = t[8].cast<std::uint64_t>();
-  p.warnings = t[9].cast<std::vector<std::string>>();
-  const auto c = t[10].cast<std::tuple<double, double, double>>();
-  p.centroid = Eigen::Vector3d(std::get<0>(c), std::get<1>(c), std::get<2>(c));
+  try {
+    p.paths = t[2].cast<std::vector<std::string>>();
+    p.axis = t[3].cast<int>();
+    for (const auto& [cut, spacing] : t[4].cast<std::vector<std::pair<double, double>>>())
+      p.seams.push_back({cut, spacing});
+    p.slab_points = t[5].cast<std::vector<std::uint64_t>>();
+    p.chunk_range = t[6].cast<std::vector<std::pair<double, double>>>();
+    p.points = t[7].cast<std::uint64_t>();
+    p.usable = t[8].cast<std::uint64_t>();
+    p.warnings = t[9].cast<std::vector<std::string>>();
+    const auto c = t[10].cast<std::tuple<double, double, double>>();
+    p.centroid = Eigen::Vector3d(std::get<0>(c), std::get<1>(c), std::get<2>(c));
+  } catch (const py::cast_error&) {
+    throw py::value_error("not a SlabPlan");
+  }
   if (p.axis < 0 || p.axis > 2 || p.slab_points.size() != p.seams.size() + 1 ||
       p.chunk_range.size() != (p.points + pcl_ipd_cli::kPointChunk - 1) / pcl_ipd_cli::kPointChunk)
     throw py::value_error("not a SlabPlan");

@@ -56,17 +56,6 @@ bool chunkMeets(const SlabPlan& plan, std::uint64_t c, double lo, double hi) {
   return r.first <= hi && r.second >= lo;
 }
 
-std::vector<std::array<int, 3>> localTriangles(const std::vector<Tri>& tris,
-                                               const std::vector<std::uint32_t>& ids) {
-  const auto local = [&ids](std::uint32_t g) {
-    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), g) - ids.begin());
-  };
-  std::vector<std::array<int, 3>> out;
-  out.reserve(tris.size());
-  for (const Tri& t : tris) out.push_back({local(t[0]), local(t[1]), local(t[2])});
-  return out;
-}
-
 /// The caller's parameters, with the plan's centre for the seeds, unless the caller chose one.
 pcl_ipd::Parameters taskParameters(const SlabPlan& plan, pcl_ipd::Parameters params) {
   if (!params.use_outward_centre) {
@@ -223,10 +212,10 @@ std::string meshSlab(const SlabPlan& plan, int s, const pcl_ipd::Parameters& par
                   kZoneSpacings * seam.spacing, before))
       return task + ": no rim could be cut from its mesh at seam " + std::to_string(s - 1);
   }
-  // One state a triangle: written, carried to either seam, or dropped. A triangle that reaches
-  // across the cut it is carried to (longer than the band is half wide: a sparse part's) or
-  // that both seams would take (a slab thinner than such a triangle) is dropped, so that the
-  // two rims of a seam stay on their sides of its cut; then every vertex gets one fan again.
+  // One state a triangle: written, carried to either seam, or dropped. A rim triangle touching
+  // the cut (the slab holds points up to it) or one that both seams would take (a slab thinner
+  // than such a triangle) is dropped, so that the two rims of a seam stay on their sides of its
+  // cut; then every vertex gets one fan again.
   constexpr char kBefore = 3;
   std::vector<char> state(n, RimSplit::kWritten);
   std::vector<int> touched;
@@ -317,34 +306,28 @@ std::string stitchSeam(const SlabPlan& plan, int j, const Rim& left, const Rim& 
   if (!std::includes(ids.begin(), ids.end(), rim_points.begin(), rim_points.end()))
     return task + ": a rim vertex is not a usable point of the input";
 
-  // Each slab holds its points up to the cut alone, so its rim lies on its side; checked.
-  const auto extent = [&](const Rim& rim) {
-    double a = std::numeric_limits<double>::infinity(), b = -a;
-    for (const Tri& t : rim.triangles)
-      for (const std::uint32_t v : t) {
-        const double x = pts[std::lower_bound(ids.begin(), ids.end(), v) - ids.begin()][plan.axis];
-        a = std::min(a, x);
-        b = std::max(b, x);
-      }
-    return std::make_pair(a, b);
+  // A rim vertex's place among the points loaded (all are there: checked above).
+  const auto local = [&ids](std::uint32_t v) {
+    return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
   };
-  const auto [l0, l1] = extent(left);
-  const auto [r0, r1] = extent(right);
-  if (!(l1 < seam.cut) || !(r0 > seam.cut))
-    return task + ": the rims of its two slabs cross its cut";
-  (void)l0;
-  (void)r1;
+  // Each slab holds its points up to the cut alone, so its rim lies on its side; checked.
+  for (const Rim* rim : {&left, &right})
+    for (const Tri& t : rim->triangles)
+      for (const std::uint32_t v : t)
+        if (rim == &left ? !(pts[local(v)][plan.axis] < seam.cut)
+                         : !(pts[local(v)][plan.axis] > seam.cut))
+          return task + ": the rims of its two slabs cross its cut";
 
   pcl_ipd::GivenMesh given;
   given.trusted = true; // this engine made them, on these points
-  given.triangles = localTriangles(left.triangles, ids);
-  const auto more = localTriangles(right.triangles, ids);
-  given.triangles.insert(given.triangles.end(), more.begin(), more.end());
+  for (const Rim* rim : {&left, &right})
+    for (const Tri& t : rim->triangles)
+      given.triangles.push_back({local(t[0]), local(t[1]), local(t[2])});
   for (const Rim* rim : {&left, &right})
     for (const std::uint32_t v : rim->finished) {
-      const auto it = std::lower_bound(ids.begin(), ids.end(), v);
-      if (it == ids.end() || *it != v) return task + ": a finished vertex is on no rim triangle";
-      given.finished.push_back(static_cast<int>(it - ids.begin()));
+      if (!std::binary_search(ids.begin(), ids.end(), v))
+        return task + ": a finished vertex is on no rim triangle";
+      given.finished.push_back(local(v));
     }
   if (pts.size() < 3 && given.triangles.empty()) {
     out.seconds = seconds(start);

@@ -124,6 +124,8 @@ std::string loadFileInput(const std::string& path, Input& input) {
     if (truth->triangleCount() > 0) {
       input.truth = "the file's own mesh";
       input.distance = [truth](const Eigen::Vector3d& p) { return (*truth)(p); };
+      // The shipped meshes are oriented outward, so this tells triangles turned inward.
+      input.outward = [truth](const Eigen::Vector3d& p) { return truth->nearestNormal(p); };
     }
   }
   return {};

@@ -6,6 +6,7 @@
 #include "bench_quality.h"
 #include "machine_info.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -75,6 +76,14 @@ std::string qualityGlance(const Summary& s) {
   add(q.self_intersecting_pairs, "intersecting pairs");
   add(q.degenerate_triangles + q.duplicate_triangles, "degenerate/duplicate");
   if (q.components > 1) parts.push_back(grouped(q.components) + " components");
+  // Consistently oriented is not yet the right way out: a patch can be turned over as a whole.
+  // A mesh facing inward throughout (CGAL's convention) is told apart from that.
+  if (q.has_outward) {
+    const double out = q.outward_fraction;
+    if (out < 0.5) parts.push_back("faces inward");
+    const double turned = std::min(out, 1.0 - out);
+    if (turned >= 0.0005) parts.push_back(format("%.2g %% turned over", 100.0 * turned));
+  }
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? ", " : "") + parts[i];
   if (q.has_distance) out += format("; d̄ %.3g", q.distance_mean);
@@ -159,6 +168,13 @@ void writeMeasurement(std::ostringstream& md, const Options& o) {
         "the file's own mesh for the .off meshes and the bunny (point-to-triangle distance). It "
         "measures where the surface goes, not whether it covers the truth: a mesh with holes "
         "can score well.\n"
+     << "- Outward %: the triangles whose normal (right-hand rule) points to the truth's "
+        "outside at their centroid: the analytic outward normal for sampled shapes, the normal "
+        "of the nearest triangle of the file's own mesh (oriented outward) for the .off meshes "
+        "and the bunny. A consistently oriented mesh can still have a patch turned over as a "
+        "whole, bounded by a long hole: the overview gives the share that faces against the "
+        "rest of its mesh as \"turned over\", from 0.05 % up, and a mesh that faces inward "
+        "throughout as \"faces inward\".\n"
      << "- Inputs: shapes from `test/support/shapes.h` (blue-noise samples, and where marked "
         "`random` independent uniform ones or `scan` scan lines, seed "
      << kSampleSeed

@@ -104,6 +104,20 @@ Eigen::Array3i MeshDistance::cellOf(const Vec3& p) const {
 }
 
 double MeshDistance::operator()(const Vec3& p) const {
+  int nearest = -1;
+  return std::sqrt(nearestSquared(p, nearest));
+}
+
+Vec3 MeshDistance::nearestNormal(const Vec3& p) const {
+  int k = -1;
+  nearestSquared(p, k);
+  if (k < 0) return Vec3::Zero();
+  const auto& t = triangles_[k];
+  return (vertices_[t[1]] - vertices_[t[0]]).cross(vertices_[t[2]] - vertices_[t[0]]).normalized();
+}
+
+double MeshDistance::nearestSquared(const Vec3& p, int& nearest) const {
+  nearest = -1;
   if (triangles_.empty()) return std::numeric_limits<double>::infinity();
   ++query_;
   const Eigen::Array3i c = cellOf(p);
@@ -116,8 +130,12 @@ double MeshDistance::operator()(const Vec3& p) const {
       if (stamp_[k] == query_) continue;
       stamp_[k] = query_;
       const auto& t = triangles_[k];
-      best = std::min(
-          best, pointTriangleDistanceSquared(p, vertices_[t[0]], vertices_[t[1]], vertices_[t[2]]));
+      const double d =
+          pointTriangleDistanceSquared(p, vertices_[t[0]], vertices_[t[1]], vertices_[t[2]]);
+      if (d < best) {
+        best = d;
+        nearest = k;
+      }
     }
   };
   const int max_ring = dims_.maxCoeff();
@@ -134,7 +152,7 @@ double MeshDistance::operator()(const Vec3& p) const {
     const double bound = ring * cell_;
     if (best <= bound * bound) break;
   }
-  return std::sqrt(best);
+  return best;
 }
 
 } // namespace pcl_ipd_bench

@@ -19,10 +19,15 @@ public:
 
   /// Infinity when the mesh has no valid triangle. Not thread-safe (a per-query visit stamp).
   double operator()(const Eigen::Vector3d& p) const;
+  /// The unit normal (right-hand rule) of the triangle nearest to p: the truth's outward side
+  /// where the file's mesh is oriented outward. Zero when the mesh has no valid triangle.
+  Eigen::Vector3d nearestNormal(const Eigen::Vector3d& p) const;
 
   std::size_t triangleCount() const { return triangles_.size(); }
 
 private:
+  /// Squared distance to the nearest triangle, whose index goes to `nearest` (-1: none).
+  double nearestSquared(const Eigen::Vector3d& p, int& nearest) const;
   Eigen::Array3i cellOf(const Eigen::Vector3d& p) const;
   std::size_t cellIndex(const Eigen::Array3i& c) const {
     return (static_cast<std::size_t>(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x();

@@ -49,10 +49,7 @@ std::vector<Case> cases() {
   for (const char* name :
        {"sphere", "torus", "genus2", "planeWithHole", "twoSpheres", "thinSlab", "nonUniformSphere"})
     for (const Sampling s : {Sampling::BlueNoise, Sampling::Random}) out.push_back({name, s});
-  // Not the blue-noise cube: at this size its front folds round a crease and comes back under
-  // a face in one block as in one run (0.3 to 4 % of the triangles face inwards, bounded by a
-  // long loop), and where that happens depends on the order of growth.
-  out.push_back({"cube", Sampling::Random});
+  for (const Sampling s : {Sampling::BlueNoise, Sampling::Random}) out.push_back({"cube", s});
   return out;
 }
 
@@ -75,15 +72,20 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
   const MeshReport a = checkMesh(s.points, one.triangles, false);
   const MeshReport b = checkMesh(s.points, eight.triangles);
   EXPECT_TRUE(b.isCleanManifold()) << b.summary();
-  const auto within = [](std::size_t blocks, std::size_t single) {
-    return blocks <= single + single / 100 + 1;
+  // Stated tolerance on the cube: one hole and 0.1 % of the points more. Its creases keep
+  // triangle-sized holes and unused points that move with the order of growth (measured: 2 and
+  // 4 such holes in one and eight blocks of the random cube, none along a block border; 45 of
+  // 40,000 points more left out in eight blocks of the blue-noise one).
+  const bool creased = c.name == "cube";
+  const auto within = [creased](std::size_t blocks, std::size_t single) {
+    return blocks <= single + single / 100 + (creased ? 2 : 1);
   };
   EXPECT_TRUE(within(b.components, a.components)) << b.summary() << "\none block: " << a.summary();
   EXPECT_TRUE(within(b.boundary_loops, a.boundary_loops))
       << b.summary() << "\none block: " << a.summary();
   EXPECT_TRUE(within(static_cast<std::size_t>(b.genus()), static_cast<std::size_t>(a.genus())))
       << b.summary() << "\none block: " << a.summary();
-  EXPECT_GE(b.vertices_used + b.vertices_used / 1000 + 2, a.vertices_used);
+  EXPECT_GE(b.vertices_used + b.vertices_used / (creased ? 500 : 1000) + 2, a.vertices_used);
   // Blocks facing the wrong way would still be a clean manifold: they must face out as one
   // block does (where a piece of the shape has no outside, as on a plane, both sides count).
   if (s.closed) {

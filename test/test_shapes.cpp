@@ -45,6 +45,9 @@ std::vector<Case> cases() {
     out.push_back({name, make, 12000, 4});
     out.push_back({name, make, 4000, 5, 0.1});
     out.push_back({name, make, 4000, 6, 0.3});
+    // Where a front first met the creases sideways and turned a face over (2 % of the
+    // triangles inward, bounded by a long loop, and a spurious handle).
+    if (name == "cube") out.push_back({name, make, 40000, 1});
   }
   // Independent random points: clusters, near-coincident pairs and voids of several spacings.
   for (const auto& [name, make] : allSamplers(Sampling::Random)) {
@@ -97,8 +100,8 @@ TEST_P(Shapes, CleanOrientedManifold) {
     // Every shape, the two spheres 3 spacings apart and the plate 4 spacings thick included:
     // its components and genus exactly, so no bridge and no spurious handle, and few holes.
     // Stated tolerances: clean smooth shapes at most one loop (measured 0-1), two for the two
-    // spheres (0-2 on seeds 1-8 of 12k-point samples); the cube's creases up to 10 (measured
-    // 9); the plate's rim, 2 spacings in radius, up to 8 (2-5); with 0.1-spacing noise up to 30
+    // spheres (0-2 on seeds 1-8 of 12k-point samples); the cube's creases up to 4 (measured
+    // 0); the plate's rim, 2 spacings in radius, up to 8 (2-5); with 0.1-spacing noise up to 30
     // (measured 12-28; the plate 17-25, and one spurious handle on seeds 1-8, so the noisy
     // plate may have one handle more than the truth).
     const bool plate = c.name == "thinSlab";
@@ -111,7 +114,7 @@ TEST_P(Shapes, CleanOrientedManifold) {
     }
     const std::size_t holes =
         c.noise > 0 ? 30u
-                    : (c.name == "cube" ? 10u : (plate ? 8u : (c.name == "twoSpheres" ? 2u : 1u)));
+                    : (c.name == "cube" ? 4u : (plate ? 8u : (c.name == "twoSpheres" ? 2u : 1u)));
     if (s.closed) {
       EXPECT_LE(m.boundary_loops, holes) << m.summary();
     }
@@ -119,42 +122,29 @@ TEST_P(Shapes, CleanOrientedManifold) {
     EXPECT_GT(used, c.noise > 0 ? 0.98 : 0.99) << m.summary();
     return;
   }
-  // Outward orientation. Stated tolerances: noise on sharp creases (cube) and heavy noise on
-  // the thin slab fold some patches under (measured: 10-25 % inward); elsewhere >= 97 % face out.
-  const bool hard = (c.name == "cube" && c.noise > 0) || (c.name == "thinSlab" && c.noise > 0.2);
-  // Clean cubes: one seed of 3 folds a patch under a crease (measured 91 % outward, and 83 % on
-  // a partial view).
-  const double clean_cube = c.name == "cubePartial" ? 0.8 : 0.9;
-  const bool creased = c.name == "cube" || c.name == "cubePartial";
-  EXPECT_GT(outward, hard ? 0.7 : (c.noise > 0.2 ? 0.95 : (creased ? clean_cube : 0.97)))
-      << "orientation";
+  // Outward orientation on every shape and noise level (measured >= 99.77 %). Before fans at
+  // creases were judged in their fitted plane, a cube's face could come out turned over as a
+  // whole: 75 % outward with 0.3-spacing noise, 83-91 % on some clean seeds.
+  EXPECT_GT(outward, 0.99) << "orientation";
 
   if (c.noise > 0.2) return; // heavy noise: only the guarantees
   // Targets on clean (and lightly noisy) closed samples: watertight, right genus, all used.
-  // Stated tolerances: none on a smooth clean sample (watertight), one small hole with
-  // 0.1-spacing noise; sparse 90-degree creases (cube) leave up to four, and with noise only the
-  // guarantees hold.
+  // Stated tolerance: one small hole. Measured: none on the cubes, clean or with 0.1-spacing
+  // noise; one on a clean 3000-point torus or genus-2 sample (2 of 12 cases, genus still exact)
+  // since every triangle is kept from lying over the mesh.
   const bool crease = c.name == "cube";
-  if (crease && c.noise > 0) return;
-  // Stated since every triangle is kept from lying over the mesh: one loop may remain on a
-  // clean 3000-point torus or genus-2 sample (2 of 12 cases, genus still exact), and one cube
-  // seed of 3 has a patch folded under (91 % outward).
-  const std::size_t hole_tolerance = crease ? 4 : 1;
-  if (crease) {
-    EXPECT_GT(outward, 0.9);
-  }
+  const std::size_t hole_tolerance = 1;
   if (s.closed) {
     EXPECT_LE(m.boundary_loops, hole_tolerance) << m.summary();
     EXPECT_EQ(m.components, static_cast<std::size_t>(s.components)) << m.summary();
-    if (!crease) {
-      EXPECT_EQ(genus, s.genus) << m.summary();
-    }
+    EXPECT_EQ(genus, s.genus) << m.summary();
   } else {
     EXPECT_EQ(m.components, 1u) << m.summary();
     EXPECT_EQ(genus, s.genus) << m.summary();
   }
-  // The cube's creases leave a few points out where pleats were remeshed (measured >= 0.9936).
-  EXPECT_GT(used, crease ? 0.99 : 0.995) << m.summary();
+  // The cube's creases leave a few points out where pleats were remeshed (measured >= 0.9936;
+  // 0.986 with 0.1-spacing noise).
+  EXPECT_GT(used, crease ? (c.noise > 0 ? 0.98 : 0.99) : 0.995) << m.summary();
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Shapes, ::testing::ValuesIn(cases()), caseName);

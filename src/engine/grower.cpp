@@ -112,7 +112,7 @@ void Grower::commit(const Triangle& t, int from, int to) {
 
 void Grower::run() {
   if (!queue_.empty()) { // resumed: the adopted mesh's front grows before any seed
-    drain();
+    firstPass();
     std::vector<int> mine;
     mine.swap(boundary_edges_);
     retryBoundaries(mine);
@@ -123,7 +123,7 @@ void Grower::run() {
     const int component = components_++;
     commit(seed, -1, -1);
     if (callbacks_.observer) callbacks_.observer->seed(component, seed);
-    drain();
+    firstPass();
     // Only this component's edges: retrying every earlier one per component is quadratic.
     std::vector<int> mine;
     mine.swap(boundary_edges_);
@@ -168,6 +168,12 @@ void Grower::drain() {
 
 // Edges that found nothing may find a candidate once the mesh around them has grown (the
 // paper's criticism (3) of IPD's fixed regions). Edges still boundary afterwards stay in `edges`.
+void Grower::firstPass() {
+  judge_rough_fans_ = true;
+  drain();
+  judge_rough_fans_ = false;
+}
+
 void Grower::retryBoundaries(std::vector<int>& edges) {
   for (int pass = 0; pass < params_.retry_passes && !cancelled_; ++pass) {
     const std::size_t before = mesh_.triangles().size();

@@ -92,6 +92,9 @@ public:
   bool foldFree(int s, int t, int x) const;
   /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.
   bool fansStayFlat(int a, int b, int c) const;
+  /// The fitted plane's normal at v where its neighbourhood is not planar but bends no more than
+  /// a crease (kCreaseVariation); zero elsewhere.
+  Eigen::Vector3d creaseNormal(int v) const;
   /// Seen along its normal, (a,b,c) covers a free point of its vertices' lists that lies within
   /// kCoverDepth times its size of its plane.
   bool coversFreePoints(int a, int b, int c);
@@ -165,6 +168,13 @@ private:
   void orientSeed(Triangle& seed);
   double meshVote(const Triangle& seed, const Eigen::Vector3d& n);
   void drain();
+  /// drain() with the fans at vertices off any plane judged too. The front first crosses a
+  /// crease here: over the crease's fitted plane (its bisector) its fan is flat, and a front
+  /// that reaches it sideways can otherwise cross it twisted and turn the next face over
+  /// (measured: 2-18 % of a blue-noise cube's triangles inward). Retries and hole filling go
+  /// without: at a thin ridge (an ear tip) the fitted plane is the sheets' own, over which the
+  /// fan must fold, and what they add closes gaps rather than leading a front on.
+  void firstPass();
   void retryBoundaries(std::vector<int>& edges);
   /// Drains what hole filling queued, then retries every boundary edge; whether it added any.
   bool retryOpenEdges();
@@ -197,6 +207,9 @@ private:
   bool across_waiting_ = false;  ///< some triangle refused an edge across sheets before that
   bool across_allowed_ = false;  ///< acrossPass() has begun
   bool tunnel_pass_ = false;
+  /// While set (firstPass()), fansStayFlat() judges fans at vertices whose neighbourhood is not
+  /// planar too, in their fitted plane (docs/algorithm.md §4 rule 4).
+  bool judge_rough_fans_ = false;
   bool handle_refused_ = false; ///< while an edge is processed: a candidate made a handle
 
   std::vector<int> seed_order_;

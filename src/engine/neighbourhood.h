@@ -83,6 +83,11 @@ struct PreparedCloud {
 /// Surface variation lambda0 / (lambda0 + lambda1 + lambda2) below which a neighbourhood counts
 /// as planar: a noisy plane scores ~0.01, a cube edge ~0.06 and beyond.
 constexpr double kPlanarVariation = 0.05;
+/// Surface variation up to which a neighbourhood that is not planar still has a plane its fans
+/// are flat over (Grower::firstPass): a crease's bisector, a corner's. Beyond it the points wrap
+/// round a thin ridge or a tip, whose fitted plane is the sheets' own. Chosen on the bench
+/// inputs: 0.1-0.3 all keep the blue-noise cube's faces outward; 0.15 lost least elsewhere.
+constexpr double kCreaseVariation = 0.15;
 /// A kNN list whose second variance is below this share of the largest lies along a line.
 constexpr double kLinearShare = 0.05;
 

@@ -90,17 +90,28 @@ bool cornersOverlap(const Corner& x, const Corner& y) {
 
 } // namespace
 
+Eigen::Vector3d Grower::creaseNormal(int v) const {
+  const int m = cloud_.neighbourCount(v);
+  if (m < 5) return Eigen::Vector3d::Zero(); // as few as the plane fits take
+  const PlaneFit fit = planeThrough(cloud_, v, cloud_.neighbours(v), m);
+  return fit.variation <= kCreaseVariation ? fit.normal : Eigen::Vector3d::Zero();
+}
+
 // At a vertex whose neighbourhood is planar, the fan of triangles must stay a fan when seen
 // along the surface normal: the new corner may neither overlap an existing one nor wind the
 // other way. On a curved surface two such corners can avoid each other in 3D (one chord passes
 // under the other), so the triangle test alone lets the fan wrap over itself.
+// Where the neighbourhood is not planar but bends no more than a crease, the first pass judges
+// the fan in its fitted plane all the same (Grower::firstPass).
 bool Grower::fansStayFlat(int a, int b, int c) const {
   const Triangle t = {a, b, c};
   const Eigen::Vector3d nt = triangleNormal(a, b, c);
   for (int s = 0; s < 3; ++s) {
     const int v = t[s];
+    if (mesh_.kind(v) == VertexKind::Free) continue;
     Eigen::Vector3d n = cloud_.surface_normals[v];
-    if (n.squaredNorm() == 0 || mesh_.kind(v) == VertexKind::Free) continue;
+    if (n.squaredNorm() == 0 && judge_rough_fans_) n = creaseNormal(v);
+    if (n.squaredNorm() == 0) continue;
     if (n.dot(nt) < 0) n = -n;
     const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
     Corner mine, other;

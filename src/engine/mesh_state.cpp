@@ -115,23 +115,32 @@ bool MeshState::removable(int t) const {
 void MeshState::removeTriangle(int t, std::vector<std::pair<int, int>>& new_front) {
   new_front.clear();
   const Triangle tri = triangles_[t];
+  int edge[3];
+  bool inner[3];
   for (int s = 0; s < 3; ++s) {
+    edge[s] = findEdge(tri[s], tri[(s + 1) % 3]);
+    inner[s] = edges_[edge[s]].status == EdgeStatus::Inner;
+  }
+  // Front edges go before new ones come: at a vertex already on two front loops, one edge of
+  // the triangle leaves its links as another joins them, and the two slots hold only the net.
+  for (int s = 0; s < 3; ++s) {
+    if (inner[s]) continue;
     const int x = tri[s], y = tri[(s + 1) % 3];
-    const int e = findEdge(x, y);
-    Edge& ed = edges_[e];
-    if (ed.status == EdgeStatus::Inner) {
-      // The other triangle traverses y->x; the one now missing traverses x->y.
-      ed.tri[0] = ed.tri[0] == t ? ed.tri[1] : ed.tri[0];
-      ed.tri[1] = -1;
-      ed.status = EdgeStatus::Active;
-      linkAdd(&out_[2 * x], y);
-      linkAdd(&in_[2 * y], x);
-      new_front.emplace_back(x, y);
-    } else {
-      linkRemove(&out_[2 * y], x);
-      linkRemove(&in_[2 * x], y);
-      unlinkEdge(e);
-    }
+    linkRemove(&out_[2 * y], x);
+    linkRemove(&in_[2 * x], y);
+    unlinkEdge(edge[s]);
+  }
+  for (int s = 0; s < 3; ++s) {
+    if (!inner[s]) continue;
+    Edge& ed = edges_[edge[s]];
+    const int x = tri[s], y = tri[(s + 1) % 3];
+    // The other triangle traverses y->x; the one now missing traverses x->y.
+    ed.tri[0] = ed.tri[0] == t ? ed.tri[1] : ed.tri[0];
+    ed.tri[1] = -1;
+    ed.status = EdgeStatus::Active;
+    linkAdd(&out_[2 * x], y);
+    linkAdd(&in_[2 * y], x);
+    new_front.emplace_back(x, y);
   }
   triangles_[t] = {-1, -1, -1};
 }

@@ -166,14 +166,14 @@ void Grower::drain() {
   }
 }
 
-// Edges that found nothing may find a candidate once the mesh around them has grown (the
-// paper's criticism (3) of IPD's fixed regions). Edges still boundary afterwards stay in `edges`.
 void Grower::firstPass() {
   judge_rough_fans_ = true;
   drain();
   judge_rough_fans_ = false;
 }
 
+// Edges that found nothing may find a candidate once the mesh around them has grown (the
+// paper's criticism (3) of IPD's fixed regions). Edges still boundary afterwards stay in `edges`.
 void Grower::retryBoundaries(std::vector<int>& edges) {
   for (int pass = 0; pass < params_.retry_passes && !cancelled_; ++pass) {
     const std::size_t before = mesh_.triangles().size();

@@ -124,9 +124,7 @@ struct Fit {
 
 Fit fitNeighbourhood(const PreparedCloud& c, int p) {
   Fit fit;
-  const int m = c.neighbourCount(p);
-  if (m < 5) return fit;
-  const PlaneFit plane = planeThrough(c, p, c.neighbours(p), m);
+  const PlaneFit plane = listPlane(c, p);
   if (plane.planar()) fit.normal = plane.normal;
   fit.line = plane.line;
   return fit;
@@ -231,6 +229,12 @@ PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count) 
   plane.variation = lambda(0) / sum;
   if (lambda(1) < kLinearShare * lambda(2)) plane.line = eig.eigenvectors().col(2).normalized();
   return plane;
+}
+
+PlaneFit listPlane(const PreparedCloud& c, int p) {
+  const int m = c.neighbourCount(p);
+  if (m < 5) return PlaneFit();
+  return planeThrough(c, p, c.neighbours(p), m);
 }
 
 void dropPoints(PreparedCloud& c, const std::vector<int>& points) {

@@ -99,6 +99,8 @@ struct PlaneFit {
   bool planar() const { return variation <= kPlanarVariation; }
 };
 PlaneFit planeThrough(const PreparedCloud& c, int p, const int* ids, int count);
+/// The plane through p and its kNN list; no plane (not planar, no normal) for fewer than 5.
+PlaneFit listPlane(const PreparedCloud& c, int p);
 
 /// Whether directions in a plane (none zero) leave an empty sector wider than the angle whose
 /// cosine is `cos_limit` (at most 180 degrees). `dirs` is sorted in place.

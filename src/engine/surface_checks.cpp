@@ -91,9 +91,7 @@ bool cornersOverlap(const Corner& x, const Corner& y) {
 } // namespace
 
 Eigen::Vector3d Grower::creaseNormal(int v) const {
-  const int m = cloud_.neighbourCount(v);
-  if (m < 5) return Eigen::Vector3d::Zero(); // as few as the plane fits take
-  const PlaneFit fit = planeThrough(cloud_, v, cloud_.neighbours(v), m);
+  const PlaneFit fit = listPlane(cloud_, v);
   return fit.variation <= kCreaseVariation ? fit.normal : Eigen::Vector3d::Zero();
 }
 

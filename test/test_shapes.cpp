@@ -122,7 +122,7 @@ TEST_P(Shapes, CleanOrientedManifold) {
     EXPECT_GT(used, c.noise > 0 ? 0.98 : 0.99) << m.summary();
     return;
   }
-  // Outward orientation on every shape and noise level (measured >= 99.77 %). Before fans at
+  // Outward orientation on every shape and noise level (measured >= 99.2 %). Before fans at
   // creases were judged in their fitted plane, a cube's face could come out turned over as a
   // whole: 75 % outward with 0.3-spacing noise, 83-91 % on some clean seeds.
   EXPECT_GT(outward, 0.99) << "orientation";

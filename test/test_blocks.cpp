@@ -17,6 +17,7 @@
 #include <ostream>
 #include <set>
 #include <string>
+#include <utility>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -75,10 +76,13 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
   // Stated tolerance on the cube: one hole and 0.1 % of the points more. Its creases keep
   // triangle-sized holes and unused points that move with the order of growth (measured: 2 and
   // 4 such holes in one and eight blocks of the random cube, none along a block border; 45 of
-  // 40,000 points more left out in eight blocks of the blue-noise one).
+  // 40,000 points more left out in eight blocks of the blue-noise one). So does the rim of the
+  // random plate, 2 spacings in radius: three holes more (measured on seeds 11-17: 8-17 loops in
+  // one block, -2 to +3 in eight).
   const bool creased = c.name == "cube";
-  const auto within = [creased](std::size_t blocks, std::size_t single) {
-    return blocks <= single + single / 100 + (creased ? 2 : 1);
+  const bool rim = c.name == "thinSlab" && c.sampling == Sampling::Random;
+  const auto within = [creased, rim](std::size_t blocks, std::size_t single) {
+    return blocks <= single + single / 100 + (rim ? 3 : (creased ? 2 : 1));
   };
   EXPECT_TRUE(within(b.components, a.components)) << b.summary() << "\none block: " << a.summary();
   EXPECT_TRUE(within(b.boundary_loops, a.boundary_loops))
@@ -95,6 +99,25 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, Blocks, ::testing::ValuesIn(cases()), caseName);
+
+// Where two sheets lie a few spacings apart (a thin plate's faces), every point has a second
+// sheet near it, and the seams between blocks must still decide how the blocks face. These
+// samples are the ones where, before, no vote crossed a seam and a block whose own seed faced
+// in stayed so (1 of 8 blocks, 12 % of the triangles turned over; 99.9 % outward in one block).
+TEST(Blocks, ThinSheetsFaceOutAcrossSeams) {
+  const std::pair<double, std::uint64_t> cases[] = {{0.1, 5}, {0.1, 7}, {0.2, 2}, {0.2, 3}};
+  for (const auto& [noise, seed] : cases) {
+    Sample s = thinSlab(40000, seed, Sampling::Random);
+    addNoise(s, noise, seed + 100);
+    const pcl_ipd::Result eight = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(5000));
+    ASSERT_TRUE(eight.ok) << eight.message;
+    EXPECT_EQ(eight.blocks, 8);
+    const MeshReport r = checkMesh(s.points, eight.triangles);
+    EXPECT_TRUE(r.isCleanManifold()) << r.summary();
+    EXPECT_GT(outwardFraction(s.points, eight.triangles, s.outward), 0.99)
+        << "noise " << noise << " seed " << seed;
+  }
+}
 
 // The blocks depend on the points alone: one thread or two, the same mesh, bit for bit.
 TEST(Blocks, SameMeshOnOneOrTwoThreads) {

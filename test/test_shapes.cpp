@@ -149,5 +149,27 @@ TEST_P(Shapes, CleanOrientedManifold) {
 
 INSTANTIATE_TEST_SUITE_P(All, Shapes, ::testing::ValuesIn(cases()), caseName);
 
+// The topmost point of a noisy surface is its highest spike. Seeded there, a triangle could
+// stand steeply across the surface, and the whole mesh face in (before: 0.3 % of the plate's
+// triangles outward on seed 13). Seeds now keep to their neighbourhood's plane first
+// (docs/algorithm.md §2). No run faces in as a whole; the tolerance is for the plate, 4
+// spacings thick, whose growth still turns up to 14 % of it over at this noise (measured
+// 86.6-99.9 % outward on these seeds; the cubes 97.3-100 % on seeds 1-20).
+TEST(Seeds, NoisyTopsFaceOut) {
+  for (const char* name : {"thinSlab", "cube"})
+    for (std::uint64_t seed = 1; seed <= (name[0] == 'c' ? 5u : 20u); ++seed) {
+      Sample s;
+      for (const auto& [shape, make] : allSamplers(Sampling::Random))
+        if (shape == name) s = make(3000, seed);
+      addNoise(s, 0.3, seed + 100);
+      auto cloud = toCloud(s.points);
+      pcl::ImprovedIPD<pcl::PointXYZ> ipd;
+      const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
+      const Points pts = toPoints(*cloud);
+      EXPECT_TRUE(checkMesh(pts, r.triangles).isCleanManifold());
+      EXPECT_GT(outwardFraction(pts, r.triangles, s.outward), 0.8) << name << " seed " << seed;
+    }
+}
+
 } // namespace
 } // namespace pcl_ipd_test

@@ -144,11 +144,9 @@ constexpr double kWeakVote = 0.1;
 // across the seam faces out, and growth could never join them. The points between blocks see
 // the patches on either side within two steps of their lists: each such pair votes with the
 // agreement of their vertex normals, the strongest votes decide (a maximum spanning forest, with
-// parity), and in every set of patches so joined the one holding the highest point keeps its way,
-// as a single run's first seed does (paper §III.A).
+// parity), and every set of patches so joined faces the way most of its triangles face.
 void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>& tris,
                  const Parameters& params, GrowthObserver* observer) {
-  const Eigen::Vector3d& up = params.up;
   const int n = static_cast<int>(c.pos.size());
   std::vector<int> patch;
   const int patches = labelComponents(tris, n, patch);
@@ -161,13 +159,13 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
   std::vector<std::tuple<int, int, double>> votes;
   std::vector<std::pair<int, int>> seen; // (patch, vertex), first of each patch in a list
   for (int x = 0; x < n; ++x) {
-    if (!c.usable[x] || plan.core[x] || c.sheet_gap[x] > 0) continue;
+    if (!c.usable[x] || plan.core[x]) continue;
     // The band is a list wide on either side of a border, so the pieces on both sides are in
     // reach of its points' lists only two steps out: x's list, and theirs.
     seen.clear();
     // Not near a second sheet (§1): across the gap the pieces face apart by right.
     const auto look = [&](int v) {
-      if (patch[v] < 0 || normal[v].squaredNorm() == 0 || c.sheet_gap[v] > 0) return;
+      if (patch[v] < 0 || normal[v].squaredNorm() == 0) return;
       bool known = false;
       for (const auto& [p, w] : seen) known = known || p == patch[v];
       if (!known) seen.emplace_back(patch[v], v);
@@ -175,7 +173,6 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     const int* nb = c.neighbours(x);
     for (int e = 0; e < c.neighbourCount(x); ++e) look(nb[e]);
     for (int e = 0; e < c.neighbourCount(x); ++e) {
-      if (c.sheet_gap[nb[e]] > 0) continue;
       const int* second = c.neighbours(nb[e]);
       for (int f = 0; f < c.neighbourCount(nb[e]); ++f) look(second[f]);
     }
@@ -186,7 +183,8 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
         const Eigen::Vector3f d = (c.pos[seen[j].second] - c.pos[seen[i].second]).cast<float>();
         // Only patches side by side on one surface: across a gap to a second sheet (a plate's
         // other face, a surface close by) the two face away from each other by right.
-        if (std::abs(d.dot(na)) > kSideBySide * d.norm() ||
+        if (c.acrossSheets(seen[i].second, seen[j].second) ||
+            std::abs(d.dot(na)) > kSideBySide * d.norm() ||
             std::abs(d.dot(nb)) > kSideBySide * d.norm())
           continue;
         const double agree = na.dot(nb);
@@ -220,21 +218,21 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
   ParityForest forest(patches);
   for (const auto& [weight, a, b, flip] : ranked)
     if (-weight >= kWeakVote * std::min(strongest[a], strongest[b])) forest.join(a, b, flip);
-  // The highest point of each set of patches, by its height along `up`, then its index.
-  std::vector<int> top(patches, -1);
-  for (int v = 0; v < n; ++v) {
-    if (patch[v] < 0) continue;
+  // Each set of patches faces the way most of its triangles do: every block oriented its own
+  // seeds, and one of them facing in (a seed on a noise spike, a block whose growth stepped to
+  // a plate's other face) must not turn the rest over with it.
+  std::vector<long long> size(patches, 0), balance(patches, 0);
+  for (const Triangle& t : tris) ++size[patch[t[0]]];
+  for (int p = 0; p < patches; ++p) {
     int parity = 0;
-    const int root = forest.find(patch[v], parity);
-    const int t = top[root];
-    if (t < 0 || c.pos[v].dot(up) > c.pos[t].dot(up)) top[root] = v;
+    const int root = forest.find(p, parity);
+    balance[root] += parity ? -size[p] : size[p];
   }
   std::vector<char> flip(patches, 0);
   for (int p = 0; p < patches; ++p) {
-    int parity = 0, ref_parity = 0;
+    int parity = 0;
     const int root = forest.find(p, parity);
-    forest.find(patch[top[root]], ref_parity);
-    flip[p] = static_cast<char>(parity != ref_parity);
+    flip[p] = static_cast<char>(parity != (balance[root] < 0 ? 1 : 0));
   }
   // Input normals, where a patch's vertices have them, outrank the votes, as they outrank
   // everything else a seed is oriented by (§2).

@@ -164,8 +164,10 @@ private:
   void joinParts(const Triangle& t);
 
   bool findSeed(Triangle& seed);
-  bool seedTriangleFor(int p, Triangle& seed);
+  bool seedTriangleFor(int p, Triangle& seed, bool along_plane);
   void orientSeed(Triangle& seed);
+  /// The normal of p's surface: its plane fit's where planar, else creaseNormal(p); or zero.
+  Eigen::Vector3d seedPlane(int p) const;
   double meshVote(const Triangle& seed, const Eigen::Vector3d& n);
   void drain();
   /// drain() with the fans at vertices off any plane judged too. The front first crosses a
@@ -214,6 +216,7 @@ private:
 
   std::vector<int> seed_order_;
   std::size_t seed_cursor_ = 0;
+  int seed_round_ = 0; ///< findSeed(): 0 while only points with a plane may seed, then 1
   std::vector<char> seed_rejected_;
   std::vector<char> finished_; ///< Adoption::finished, one flag a vertex (empty: none)
   Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();

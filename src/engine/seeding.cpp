@@ -12,19 +12,24 @@
 namespace pcl_ipd {
 namespace detail {
 
+// Two rounds down the height order: first only seeds that lie along the plane of their first
+// point's neighbourhood (seedPlane), then any. The topmost point of a noisy surface is its
+// highest spike: its list may fit no plane, or its nearest neighbour lie below it, and a seed
+// standing steeply across the surface has nothing to tell its way out by.
 bool Grower::findSeed(Triangle& seed) {
-  for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
-    if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
-    const int p = seed_order_[seed_cursor_];
-    // Unusable: points dropped after the order was made (on a given mesh, §7).
-    if (seed_rejected_[p] || !cloud_.usable[p] || mesh_.kind(p) != VertexKind::Free) continue;
-    if (seedTriangleFor(p, seed)) return true;
-    seed_rejected_[p] = 1;
-  }
+  for (; seed_round_ < 2; ++seed_round_, seed_cursor_ = 0)
+    for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
+      if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
+      const int p = seed_order_[seed_cursor_];
+      // Unusable: points dropped after the order was made (on a given mesh, §7).
+      if (seed_rejected_[p] || !cloud_.usable[p] || mesh_.kind(p) != VertexKind::Free) continue;
+      if (seedTriangleFor(p, seed, seed_round_ == 0)) return true;
+      if (seed_round_ == 1) seed_rejected_[p] = 1;
+    }
   return false;
 }
 
-bool Grower::seedTriangleFor(int p, Triangle& seed) {
+bool Grower::seedTriangleFor(int p, Triangle& seed, bool along_plane) {
   const int* nb = cloud_.neighbours(p);
   const int count = cloud_.neighbourCount(p);
   // A point whose neighbourhood is mostly meshed is a leftover of a grown component, not the
@@ -36,6 +41,10 @@ bool Grower::seedTriangleFor(int p, Triangle& seed) {
       if (q == -1) q = nb[e];
     }
   if (q == -1 || 2 * free_count < count) return false;
+  // In findSeed's first round the seed also keeps within the surface deviation of P's plane,
+  // which a noise spike without a surface normal is not held to otherwise.
+  const Eigen::Vector3d plane = along_plane ? seedPlane(p) : Eigen::Vector3d::Zero();
+  if (along_plane && plane.squaredNorm() == 0) return false;
 
   // Paper §III.A step 3: R from kNN(P) and kNN(Q) minimising E0.
   nextMark();
@@ -52,12 +61,19 @@ bool Grower::seedTriangleFor(int p, Triangle& seed) {
   std::sort(candidates_.begin(), candidates_.end());
   // The seed obeys the rule every triangle obeys (docs/algorithm.md §4).
   for (const Candidate& c : candidates_) {
+    if (along_plane && std::abs(triangleNormal(p, q, c.index).dot(plane)) < cos_surface_deviation_)
+      continue;
     if (!admissible(p, q, c.index)) continue;
     seed = {p, q, c.index};
     orientSeed(seed);
     return true;
   }
   return false;
+}
+
+Eigen::Vector3d Grower::seedPlane(int p) const {
+  const Eigen::Vector3d& s = cloud_.surface_normals[p];
+  return s.squaredNorm() > 0 ? s : creaseNormal(p);
 }
 
 // How strongly the mesh triangles near the seed agree with its winding (positive) or disagree.
@@ -102,11 +118,15 @@ void Grower::orientSeed(Triangle& seed) {
   }
   if (vote == 0 && !mesh_.triangles().empty()) vote = meshVote(seed, n);
   if (vote == 0) {
-    const double up = n.dot(params_.up.normalized());
+    // The plane of P's neighbourhood, turned to the seed's side, speaks for the surface better
+    // than the seed's own normal, which noise tilts.
+    Eigen::Vector3d m = seedPlane(seed[0]);
+    m = std::abs(m.dot(n)) >= cos_surface_deviation_ ? Eigen::Vector3d(m.dot(n) < 0 ? -m : m) : n;
+    const double up = m.dot(params_.up.normalized());
     if (std::abs(up) >= 0.1)
       vote = up;
     else
-      vote = n.dot(pos_[seed[0]] - centroid_);
+      vote = m.dot(pos_[seed[0]] - centroid_);
   }
   if (vote < 0) std::swap(seed[1], seed[2]);
 }

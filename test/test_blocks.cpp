@@ -17,7 +17,6 @@
 #include <ostream>
 #include <set>
 #include <string>
-#include <utility>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -101,12 +100,21 @@ TEST_P(Blocks, SeamsLeaveNoTraceInTheTopology) {
 INSTANTIATE_TEST_SUITE_P(Shapes, Blocks, ::testing::ValuesIn(cases()), caseName);
 
 // Where two sheets lie a few spacings apart (a thin plate's faces), every point has a second
-// sheet near it, and the seams between blocks must still decide how the blocks face. These
-// samples are the ones where, before, no vote crossed a seam and a block whose own seed faced
+// sheet near it, and the seams between blocks must still decide how the blocks face. The first
+// four samples are ones where, before, no vote crossed a seam and a block whose own seed faced
 // in stayed so (1 of 8 blocks, 12 % of the triangles turned over; 99.9 % outward in one block).
+// In the last, one block's growth stepped to the plate's other face, and its piece held the
+// highest point: when that piece set the way of all, 9 % came out outward; now the way most
+// triangles face wins (measured 91 %; 92 % in one block).
 TEST(Blocks, ThinSheetsFaceOutAcrossSeams) {
-  const std::pair<double, std::uint64_t> cases[] = {{0.1, 5}, {0.1, 7}, {0.2, 2}, {0.2, 3}};
-  for (const auto& [noise, seed] : cases) {
+  struct Sampled {
+    double noise;
+    std::uint64_t seed;
+    double outward;
+  };
+  const Sampled cases[] = {
+      {0.1, 5, 0.99}, {0.1, 7, 0.99}, {0.2, 2, 0.99}, {0.2, 3, 0.99}, {0.3, 6, 0.85}};
+  for (const auto& [noise, seed, outward] : cases) {
     Sample s = thinSlab(40000, seed, Sampling::Random);
     addNoise(s, noise, seed + 100);
     const pcl_ipd::Result eight = pcl_ipd::reconstructPoints(s.points, {}, blocksOf(5000));
@@ -114,7 +122,7 @@ TEST(Blocks, ThinSheetsFaceOutAcrossSeams) {
     EXPECT_EQ(eight.blocks, 8);
     const MeshReport r = checkMesh(s.points, eight.triangles);
     EXPECT_TRUE(r.isCleanManifold()) << r.summary();
-    EXPECT_GT(outwardFraction(s.points, eight.triangles, s.outward), 0.99)
+    EXPECT_GT(outwardFraction(s.points, eight.triangles, s.outward), outward)
         << "noise " << noise << " seed " << seed;
   }
 }

@@ -154,7 +154,7 @@ INSTANTIATE_TEST_SUITE_P(All, Shapes, ::testing::ValuesIn(cases()), caseName);
 // triangles outward on seed 13). Seeds now keep to their neighbourhood's plane first
 // (docs/algorithm.md §2). No run faces in as a whole; the tolerance is for the plate, 4
 // spacings thick, whose growth still turns up to 14 % of it over at this noise (measured
-// 86.6-99.9 % outward on these seeds; the cubes 97.3-100 % on seeds 1-20).
+// 86.6-99.9 % outward on these seeds; the cubes 97.3-100 % on seeds 1-20, of which 1-5 run).
 TEST(Seeds, NoisyTopsFaceOut) {
   for (const char* name : {"thinSlab", "cube"})
     for (std::uint64_t seed = 1; seed <= (name[0] == 'c' ? 5u : 20u); ++seed) {
@@ -167,7 +167,8 @@ TEST(Seeds, NoisyTopsFaceOut) {
       const IpdRun r = reconstruct<pcl::PointXYZ>(cloud, ipd);
       const Points pts = toPoints(*cloud);
       EXPECT_TRUE(checkMesh(pts, r.triangles).isCleanManifold());
-      EXPECT_GT(outwardFraction(pts, r.triangles, s.outward), 0.8) << name << " seed " << seed;
+      EXPECT_GT(outwardFraction(pts, r.triangles, s.outward), name[0] == 'c' ? 0.95 : 0.8)
+          << name << " seed " << seed;
     }
 }
 

@@ -163,7 +163,6 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     // The band is a list wide on either side of a border, so the pieces on both sides are in
     // reach of its points' lists only two steps out: x's list, and theirs.
     seen.clear();
-    // Not near a second sheet (§1): across the gap the pieces face apart by right.
     const auto look = [&](int v) {
       if (patch[v] < 0 || normal[v].squaredNorm() == 0) return;
       bool known = false;
@@ -220,19 +219,23 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     if (-weight >= kWeakVote * std::min(strongest[a], strongest[b])) forest.join(a, b, flip);
   // Each set of patches faces the way most of its triangles do: every block oriented its own
   // seeds, and one of them facing in (a seed on a noise spike, a block whose growth stepped to
-  // a plate's other face) must not turn the rest over with it.
+  // a plate's other face) must not turn the rest over with it. On a tie the set's first patch
+  // keeps its way.
   std::vector<long long> size(patches, 0), balance(patches, 0);
+  std::vector<int> first(patches, -1); // parity of the lowest patch of each set
   for (const Triangle& t : tris) ++size[patch[t[0]]];
   for (int p = 0; p < patches; ++p) {
     int parity = 0;
     const int root = forest.find(p, parity);
     balance[root] += parity ? -size[p] : size[p];
+    if (first[root] < 0) first[root] = parity;
   }
   std::vector<char> flip(patches, 0);
   for (int p = 0; p < patches; ++p) {
     int parity = 0;
     const int root = forest.find(p, parity);
-    flip[p] = static_cast<char>(parity != (balance[root] < 0 ? 1 : 0));
+    const int keep = balance[root] != 0 ? (balance[root] < 0 ? 1 : 0) : first[root];
+    flip[p] = static_cast<char>(parity != keep);
   }
   // Input normals, where a patch's vertices have them, outrank the votes, as they outrank
   // everything else a seed is oriented by (§2).

@@ -22,8 +22,8 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
       mesh_(static_cast<int>(cloud.pos.size())),
       // Finest grid cells of about two spacings, a triangle's size: a query then visits few cells.
       grid_(0.625 * std::max(1.0, cloud.median_reach), 2 * cloud.usable_count),
-      integrity_(cloud.pos, mesh_, grid_), seed_rejected_(cloud.pos.size(), 0),
-      part_of_(cloud.pos.size(), -1), mark_(cloud.pos.size(), 0) {
+      integrity_(cloud.pos, mesh_, grid_), part_of_(cloud.pos.size(), -1),
+      mark_(cloud.pos.size(), 0) {
   // About two triangles per point (Euler); reserving spares the large copies of regrowth.
   mesh_.reserve(2 * cloud.usable_count + 64);
   const int n = static_cast<int>(pos_.size());

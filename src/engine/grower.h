@@ -92,9 +92,11 @@ public:
   bool foldFree(int s, int t, int x) const;
   /// The fans at the vertices of (a,b,c) stay embedded in their tangent planes.
   bool fansStayFlat(int a, int b, int c) const;
-  /// The fitted plane's normal at v where its neighbourhood is not planar but bends no more than
-  /// a crease (kCreaseVariation); zero elsewhere.
-  Eigen::Vector3d creaseNormal(int v) const;
+  /// The normal of v's plane: its surface normal where its neighbourhood is planar, else the
+  /// fitted plane's where it bends no more than a crease (kCreaseVariation); zero elsewhere.
+  Eigen::Vector3d planeNormal(int v) const;
+  /// A triangle of normal n lies within the surface deviation angle of a plane.
+  bool alongPlane(const Eigen::Vector3d& n, const Eigen::Vector3d& plane) const;
   /// Seen along its normal, (a,b,c) covers a free point of its vertices' lists that lies within
   /// kCoverDepth times its size of its plane.
   bool coversFreePoints(int a, int b, int c);
@@ -166,8 +168,6 @@ private:
   bool findSeed(Triangle& seed);
   bool seedTriangleFor(int p, Triangle& seed, bool along_plane);
   void orientSeed(Triangle& seed);
-  /// The normal of p's surface: its plane fit's where planar, else creaseNormal(p); or zero.
-  Eigen::Vector3d seedPlane(int p) const;
   double meshVote(const Triangle& seed, const Eigen::Vector3d& n);
   void drain();
   /// drain() with the fans at vertices off any plane judged too. The front first crosses a
@@ -216,8 +216,7 @@ private:
 
   std::vector<int> seed_order_;
   std::size_t seed_cursor_ = 0;
-  int seed_round_ = 0; ///< findSeed(): 0 while only points with a plane may seed, then 1
-  std::vector<char> seed_rejected_;
+  int seed_round_ = 0; ///< findSeed(): 0 while only seeds along their plane are taken, then 1
   std::vector<char> finished_; ///< Adoption::finished, one flag a vertex (empty: none)
   Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
 

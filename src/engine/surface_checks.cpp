@@ -11,11 +11,15 @@
 namespace pcl_ipd {
 namespace detail {
 
+bool Grower::alongPlane(const Eigen::Vector3d& n, const Eigen::Vector3d& plane) const {
+  return std::abs(n.dot(plane)) >= cos_surface_deviation_;
+}
+
 bool Grower::alongSurface(int a, int b, int c) const {
   const Eigen::Vector3d n = triangleNormal(a, b, c);
   for (int v : {a, b, c}) {
     const Eigen::Vector3d& s = cloud_.surface_normals[v];
-    if (s.squaredNorm() > 0 && std::abs(n.dot(s)) < cos_surface_deviation_) return false;
+    if (s.squaredNorm() > 0 && !alongPlane(n, s)) return false;
   }
   return true;
 }
@@ -90,7 +94,9 @@ bool cornersOverlap(const Corner& x, const Corner& y) {
 
 } // namespace
 
-Eigen::Vector3d Grower::creaseNormal(int v) const {
+Eigen::Vector3d Grower::planeNormal(int v) const {
+  const Eigen::Vector3d& s = cloud_.surface_normals[v];
+  if (s.squaredNorm() > 0) return s;
   const PlaneFit fit = listPlane(cloud_, v);
   return fit.variation <= kCreaseVariation ? fit.normal : Eigen::Vector3d::Zero();
 }
@@ -107,8 +113,7 @@ bool Grower::fansStayFlat(int a, int b, int c) const {
   for (int s = 0; s < 3; ++s) {
     const int v = t[s];
     if (mesh_.kind(v) == VertexKind::Free) continue;
-    Eigen::Vector3d n = cloud_.surface_normals[v];
-    if (n.squaredNorm() == 0 && judge_rough_fans_) n = creaseNormal(v);
+    Eigen::Vector3d n = judge_rough_fans_ ? planeNormal(v) : cloud_.surface_normals[v];
     if (n.squaredNorm() == 0) continue;
     if (n.dot(nt) < 0) n = -n;
     const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);

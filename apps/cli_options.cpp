@@ -65,6 +65,12 @@ std::uint64_t parseByteSize(const std::string& option, const std::string& text) 
   return static_cast<std::uint64_t>(v * static_cast<double>(unit));
 }
 
+std::string formatVector(const Eigen::Vector3d& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g", v.x(), v.y(), v.z());
+  return buf;
+}
+
 Eigen::Vector3d parseVector(const std::string& option, const std::string& text, bool nonzero) {
   Eigen::Vector3d v;
   std::size_t start = 0;

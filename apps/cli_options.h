@@ -25,6 +25,8 @@ double parseDouble(const std::string& option, const std::string& text);
 /// "x,y,z"; unless `nonzero` is false, not the zero vector.
 Eigen::Vector3d parseVector(const std::string& option, const std::string& text,
                             bool nonzero = true);
+/// "x,y,z" as parseVector() reads it, to 9 significant digits (for reports).
+std::string formatVector(const Eigen::Vector3d& v);
 /// "2G", "512M", "100k" or a plain byte count (K, M, G, T are powers of 1024).
 /// Throws UsageError naming `option`.
 std::uint64_t parseByteSize(const std::string& option, const std::string& text);

@@ -635,6 +635,12 @@ FieldLayout findFields(const pcl::PCLPointCloud2& cloud) {
       slot = &l.ny;
     else if (name == "normal_z" || name == "nz")
       slot = &l.nz;
+    else if (name == "vp_x")
+      slot = &l.vx;
+    else if (name == "vp_y")
+      slot = &l.vy;
+    else if (name == "vp_z")
+      slot = &l.vz;
     if (slot && *slot < 0) *slot = i;
   }
   return l;
@@ -696,6 +702,14 @@ void toPoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
     (*normals)[i] = readVector(f, pointData(cloud, i), layout.nx, layout.ny, layout.nz);
 }
 
+void toViewpoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+                  std::vector<Eigen::Vector3d>& viewpoints) {
+  const std::size_t n = pointCount(cloud);
+  viewpoints.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    viewpoints[i] = readVector(cloud.fields, pointData(cloud, i), layout.vx, layout.vy, layout.vz);
+}
+
 bool hasDoubleCoordinates(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout) {
   for (const int i : {layout.x, layout.y, layout.z}) {
     const auto t = cloud.fields[i].datatype;
@@ -744,6 +758,8 @@ std::string transformCloud(pcl::PCLPointCloud2& cloud, const FieldLayout& layout
     if (!movable(i)) return "coordinate field '" + f[i].name + "' is not float or double";
   const bool normals =
       layout.hasNormals() && movable(layout.nx) && movable(layout.ny) && movable(layout.nz);
+  const bool viewpoints =
+      layout.hasViewpoints() && movable(layout.vx) && movable(layout.vy) && movable(layout.vz);
   const auto write = [&](std::uint8_t* p, int i, double v) {
     if (f[i].datatype == Field::FLOAT32)
       store(p + f[i].offset, static_cast<float>(v));
@@ -758,6 +774,12 @@ std::string transformCloud(pcl::PCLPointCloud2& cloud, const FieldLayout& layout
     write(p, layout.x, q.x());
     write(p, layout.y, q.y());
     write(p, layout.z, q.z());
+    if (viewpoints) { // sensor positions move with the points
+      const Eigen::Vector3d v = r * readVector(f, p, layout.vx, layout.vy, layout.vz) + t;
+      write(p, layout.vx, v.x());
+      write(p, layout.vy, v.y());
+      write(p, layout.vz, v.z());
+    }
     if (!normals) continue;
     const Eigen::Vector3d n = r * readVector(f, p, layout.nx, layout.ny, layout.nz);
     write(p, layout.nx, n.x());

@@ -50,8 +50,10 @@ std::string loadCloud(const std::string& path, pcl::PCLPointCloud2& cloud, LoadI
 struct FieldLayout {
   int x = -1, y = -1, z = -1;
   int nx = -1, ny = -1, nz = -1; ///< normal_x/y/z, or PLY's nx/ny/nz
+  int vx = -1, vy = -1, vz = -1; ///< vp_x/y/z: where the sensor that saw the point stood
   bool hasXYZ() const { return x >= 0 && y >= 0 && z >= 0; }
   bool hasNormals() const { return nx >= 0 && ny >= 0 && nz >= 0; }
+  bool hasViewpoints() const { return vx >= 0 && vy >= 0 && vz >= 0; }
 };
 FieldLayout findFields(const pcl::PCLPointCloud2& cloud);
 
@@ -71,6 +73,11 @@ void toPointCloud(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
 void toPoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
               std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>* normals);
 
+/// \brief Each point's viewpoint (vp_x, vp_y, vp_z) in double precision. Requires
+/// layout.hasViewpoints().
+void toViewpoints(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
+                  std::vector<Eigen::Vector3d>& viewpoints);
+
 /// \brief Whether a coordinate field holds values a float cannot (doubles, 32/64-bit integers).
 bool hasDoubleCoordinates(const pcl::PCLPointCloud2& cloud, const FieldLayout& layout);
 
@@ -85,8 +92,8 @@ template <typename PointT> std::size_t countFinite(const pcl::PointCloud<PointT>
 /// write them), whose last row is 0 0 0 1. \return "" or what is wrong with the file.
 std::string readPose(const std::string& path, Eigen::Matrix4d& pose);
 
-/// \brief Applies `pose` to the coordinates (and normals) of every point, in place. Only
-/// float and double coordinates can be moved. \return "" or why not.
+/// \brief Applies `pose` to the coordinates (and normals, viewpoints) of every point, in place.
+/// Only float and double coordinates can be moved. \return "" or why not.
 std::string transformCloud(pcl::PCLPointCloud2& cloud, const FieldLayout& layout,
                            const Eigen::Matrix4d& pose);
 

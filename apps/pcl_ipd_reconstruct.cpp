@@ -115,7 +115,10 @@ void printUsage(std::FILE* out, const char* program) {
       "                        0,0,0); organized clouds are seen from it, and an\n"
       "                        unorganized one is taken for one scan from there: its\n"
       "                        triangles are turned to face it\n"
-      "  -sensor               an unorganized cloud is one scan from the PCD's VIEWPOINT\n"
+      "  -sensor               an unorganized cloud is one scan from the PCD's VIEWPOINT;\n"
+      "                        with -add, each scan faces its own file's VIEWPOINT\n"
+      "                        (moved by its pose). Without -viewpoint, points with\n"
+      "                        vp_x, vp_y, vp_z fields face those, each its own\n"
       "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
       " VTK binary)\n"
       "  -json                 print the report as one JSON object on stdout\n"
@@ -331,10 +334,12 @@ pcl_ipd::EngineCallbacks barCallbacks(ProgressBar& bar) {
 }
 
 Outcome reconstruct(const std::vector<Eigen::Vector3d>& points,
-                    const std::vector<Eigen::Vector3d>& normals, const pcl_ipd::Parameters& params,
-                    ProgressBar& bar, const pcl_ipd::GivenMesh& given = {}) {
+                    const std::vector<Eigen::Vector3d>& normals,
+                    const std::vector<Eigen::Vector3d>& viewpoints,
+                    const pcl_ipd::Parameters& params, ProgressBar& bar,
+                    const pcl_ipd::GivenMesh& given = {}) {
   pcl_ipd::Result result =
-      pcl_ipd::resumeFromMesh(points, normals, given, params, barCallbacks(bar));
+      pcl_ipd::resumeFromMesh(points, normals, given, params, barCallbacks(bar), {}, viewpoints);
   bar.finish();
   return collect(std::move(result));
 }
@@ -411,8 +416,9 @@ struct Report {
   std::size_t input_faces = 0;
   std::string output;
   std::string output_format;
-  std::string precision; ///< "double" or "float": the coordinates meshed and written
-  std::string normals;   ///< "none", "used" or "ignored"
+  std::string precision;           ///< "double" or "float": the coordinates meshed and written
+  std::string normals;             ///< "none", "used" or "ignored"
+  std::string viewpoints = "none"; ///< what the triangles were turned to face
   std::size_t points_total = 0;
   std::size_t points_finite = 0;
   std::vector<std::string> dropped_fields;
@@ -493,6 +499,7 @@ void printJson(const Report& r, const Outcome& o, const pcl_ipd::Parameters& p,
   add("output_format", jsonString(r.output_format));
   add("precision", jsonString(r.precision));
   add("normals", jsonString(r.normals));
+  add("viewpoints", jsonString(r.viewpoints));
   add("parameters", params);
   add("points_total", count(r.points_total));
   add("points_finite", count(r.points_finite));
@@ -552,6 +559,7 @@ void printText(const Report& r, const Outcome& o) {
               r.points_finite, o.usable);
   std::printf("Coordinates:     %s\n", r.precision.c_str());
   std::printf("Normals:         %s\n", r.normals.c_str());
+  std::printf("Facing:          %s\n", r.viewpoints.c_str());
   std::printf("Triangles:       %zu\n", o.polygons.size());
   std::printf("Points used:     %zu (%.2f %% of usable)\n", o.used,
               o.usable ? 100.0 * o.used / o.usable : 0.0);
@@ -672,6 +680,13 @@ int runTiled(const Options& o) {
   pcl_ipd_cli::TiledSettings settings;
   settings.max_memory = o.max_memory;
   settings.params = o.params;
+  // Tiles are read as they are needed, so only a viewpoint given here can orient them.
+  if (o.has_viewpoint) {
+    settings.params.use_viewpoint = true;
+    settings.params.viewpoint = o.viewpoint;
+  }
+  if (o.sensor)
+    print_warn("Warning: -sensor is not used with -max_memory (give -viewpoint x,y,z instead)\n");
   settings.progress = [&bar](const pcl_ipd::Progress& p) { return bar.update(p); };
   settings.cancel = &g_interrupted;
   pcl_ipd_cli::TiledReport r;
@@ -790,11 +805,14 @@ int run(const Options& o) {
     return kExitFailure;
   }
 
-  // Scans to add go after the input's points, in the input's frame.
+  // Scans to add go after the input's points, in the input's frame, and so do their sensors.
   std::vector<std::size_t> scan_ends{r.points_total};
+  std::vector<Eigen::Vector3d> scan_origins{Eigen::Vector3d(
+      info.viewpoint.origin[0], info.viewpoint.origin[1], info.viewpoint.origin[2])};
   for (const auto& [file, pose_file] : o.adds) {
     pcl::PCLPointCloud2 scan;
-    std::string problem = pcl_ipd_cli::loadCloud(file, scan, nullptr, &g_interrupted);
+    pcl_ipd_cli::LoadInfo scan_info;
+    std::string problem = pcl_ipd_cli::loadCloud(file, scan, &scan_info, &g_interrupted);
     Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
     if (problem.empty() && !pose_file.empty()) problem = pcl_ipd_cli::readPose(pose_file, pose);
     if (problem.empty() && !pose_file.empty())
@@ -806,20 +824,34 @@ int run(const Options& o) {
       return g_interrupted.load() ? interruptedExitCode() : kExitFailure;
     }
     scan_ends.push_back(static_cast<std::size_t>(cloud.width) * cloud.height);
+    const auto& at = scan_info.viewpoint.origin;
+    scan_origins.push_back((pose * Eigen::Vector4d(at[0], at[1], at[2], 1)).head<3>());
   }
   r.points_total = scan_ends.back();
 
   // With normals the engine can orient seeds by them.
   std::vector<Eigen::Vector3d> points, normals;
   const bool use_normals = layout.hasNormals() && o.params.use_input_normals;
-  // A scan's sensor, for growth: given on the command line, or the file's with -sensor.
+  // What the triangles face, for growth: the sensor given on the command line; else each
+  // point's own (vp_x, vp_y, vp_z); else with -sensor the file's, or each scan's file's.
   pcl_ipd::Parameters params = o.params;
-  if (o.has_viewpoint || o.sensor) {
+  std::vector<Eigen::Vector3d> viewpoints;
+  if (o.has_viewpoint) {
     params.use_viewpoint = true;
-    params.viewpoint = o.has_viewpoint
-                           ? o.viewpoint
-                           : Eigen::Vector3d(info.viewpoint.origin[0], info.viewpoint.origin[1],
-                                             info.viewpoint.origin[2]);
+    params.viewpoint = o.viewpoint;
+    r.viewpoints = pcl_ipd_cli::formatVector(o.viewpoint);
+  } else if (layout.hasViewpoints()) {
+    pcl_ipd_cli::toViewpoints(cloud, layout, viewpoints);
+    r.viewpoints = "each point's vp_x, vp_y, vp_z";
+  } else if (o.sensor && o.adds.empty()) {
+    params.use_viewpoint = true;
+    params.viewpoint = scan_origins[0];
+    r.viewpoints = pcl_ipd_cli::formatVector(scan_origins[0]);
+  } else if (o.sensor) {
+    viewpoints.resize(r.points_total);
+    for (std::size_t s = 0, begin = 0; s < scan_ends.size(); begin = scan_ends[s++])
+      std::fill(viewpoints.begin() + begin, viewpoints.begin() + scan_ends[s], scan_origins[s]);
+    r.viewpoints = "each scan's VIEWPOINT";
   }
   pcl_ipd_cli::toPoints(cloud, layout, points, use_normals ? &normals : nullptr);
   r.points_finite = static_cast<std::size_t>(
@@ -860,7 +892,7 @@ int run(const Options& o) {
       before = step.points;
       pcl::console::TicToc clock;
       clock.tic();
-      outcome = reconstruct(in, normals, params, bar, mesh);
+      outcome = reconstruct(in, normals, viewpoints, params, bar, mesh);
       step.seconds = clock.toc() / 1000.0;
       step.triangles = outcome.polygons.size();
       step.loops = outcome.loops;
@@ -869,7 +901,7 @@ int run(const Options& o) {
       if (o.compare && !outcome.cancelled && !g_interrupted.load()) {
         clock.tic();
         ProgressBar quiet(false);
-        const Outcome full = reconstruct(in, normals, params, quiet);
+        const Outcome full = reconstruct(in, normals, viewpoints, params, quiet);
         step.full_seconds = clock.toc() / 1000.0;
         step.full_loops = full.loops;
         step.full_components = full.components;
@@ -891,10 +923,11 @@ int run(const Options& o) {
       outcome = reconstructGrid(points, static_cast<int>(cloud.width),
                                 static_cast<int>(cloud.height), pose, params, bar, grow);
     }
-    if (grow) outcome = reconstruct(points, normals, params, bar);
+    if (grow) outcome = reconstruct(points, normals, viewpoints, params, bar);
   }
   points = {};
   normals = {};
+  viewpoints = {};
   r.interrupted = g_interrupted.load();
   const bool cancelled = outcome.cancelled || r.interrupted;
   if (!outcome.summary.ok && !cancelled) {

@@ -6,6 +6,6 @@
 
 #define PCL_IPD_POINT_TYPES                                                                        \
   (pcl::PointXYZ)(pcl::PointXYZI)(pcl::PointXYZRGB)(pcl::PointXYZRGBA)(pcl::PointNormal)(          \
-      pcl::PointXYZRGBNormal)(pcl::PointXYZINormal)(pcl::PointXYZLNormal)
+      pcl::PointXYZRGBNormal)(pcl::PointXYZINormal)(pcl::PointXYZLNormal)(pcl::PointWithViewpoint)
 
 PCL_INSTANTIATE(ImprovedIPD, PCL_IPD_POINT_TYPES)

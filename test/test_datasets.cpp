@@ -163,6 +163,36 @@ TEST(Datasets, LidarSweeps) {
   }
 }
 
+// Seen from their sensor (the files' VIEWPOINT, the origin), the sweeps' meshes have no back
+// face: before the rule (docs/algorithm.md §4 rule 10), 14.6 % and 50 % of their triangles
+// that are not seen edge-on faced away, pleats over noisy walls, and seeds across scan lines
+// made components of one or two triangles. Measured: 0 back faces, 70 / 68 components, 239 /
+// 210 loops, 95.3 / 94.6 % of the points used (without the sensor: 66 / 87, 247 / 221).
+TEST(Datasets, LidarSweepsSeenFromTheirSensor) {
+  for (const char* f : {"lidar_sweep.pcd", "lidar_sweep2.pcd"}) {
+    pcl::PointCloud<pcl::PointXYZI>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZI>);
+    ASSERT_EQ(pcl::io::loadPCDFile(kDemo + "/" + f, *cloud), 0);
+    pcl::ImprovedIPD<pcl::PointXYZI> ipd;
+    ipd.setUseSensorOrigin(true);
+    const IpdRun r = reconstruct<pcl::PointXYZI>(cloud, ipd);
+    const Points pts = toPoints(*cloud);
+    const MeshReport m = checkMesh(pts, r.triangles);
+    print(std::string(f) + " sensor", pts.size(), m);
+    EXPECT_TRUE(m.isCleanManifold()) << f << ": " << m.summary();
+    const Eigen::Vector3d sensor = cloud->sensor_origin_.head<3>().cast<double>();
+    std::size_t back = 0;
+    for (const auto& t : r.triangles) {
+      const Eigen::Vector3d at = (pts[t[0]] + pts[t[1]] + pts[t[2]]) / 3.0;
+      const Eigen::Vector3d n = (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).normalized();
+      back += n.dot((sensor - at).normalized()) < -0.3;
+    }
+    EXPECT_EQ(back, 0u) << f;
+    EXPECT_LE(m.components, 80u) << f << ": " << m.summary();
+    EXPECT_LE(m.boundary_loops, 260u) << f << ": " << m.summary();
+    EXPECT_GT(m.vertices_used, pts.size() * 85 / 100) << f << ": " << m.summary();
+  }
+}
+
 // The guarantees on the inputs that exercise the newer rules (gap rims, lists rebuilt along
 // lines, tunnels, pleats): the same mesh again, the same with one thread, and a cancelled run
 // that still leaves a clean mesh.

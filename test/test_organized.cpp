@@ -21,6 +21,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
 #include <random>
 #include <set>
 #include <string>
@@ -402,8 +405,22 @@ TEST(Organized, RgbdFramesAgainstOrganizedFastMesh) {
 
 namespace {
 
-// Unorganized scans with a viewpoint (issue 12, part 2): every component is turned to face the
-// sensor, and nothing else changes. Flattened simulated scans, so the ground truth is known.
+// Triangles facing away from their sensor by more than the growth allows a scan's triangles
+// (a cosine below -0.3, docs/algorithm.md §4 rule 10): back faces, which no sensor saw.
+std::size_t backFaces(const Points& pts, const Triangles& tris,
+                      const std::function<Eigen::Vector3d(int)>& sensor_of) {
+  std::size_t n = 0;
+  for (const auto& t : tris) {
+    const Eigen::Vector3d nrm = (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).normalized();
+    const Eigen::Vector3d at = (pts[t[0]] + pts[t[1]] + pts[t[2]]) / 3.0;
+    n += nrm.dot((sensor_of(t[0]) - at).normalized()) < -0.3;
+  }
+  return n;
+}
+
+// Unorganized scans with a viewpoint (issue 12, part 2): seeds face the sensor, no triangle is
+// a back face, and the mesh keeps the topology and coverage of the run without one. Flattened
+// simulated scans, so the ground truth is known.
 TEST(Viewpoint, UnorganizedScansFaceTheirSensor) {
   ScanFaults noisy;
   noisy.range_noise = 0.001;
@@ -429,22 +446,20 @@ TEST(Viewpoint, UnorganizedScansFaceTheirSensor) {
       ipd.setUseSensorOrigin(true);
       std::vector<pcl::Vertices> polygons;
       ipd.reconstruct(polygons);
-      ASSERT_EQ(polygons.size(), plain.polygons.size());
       GridRun seen = plain;
       seen.tris.clear();
       for (const auto& v : polygons)
         seen.tris.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
                              static_cast<int>(v.vertices[2])});
-      // The same triangles, some turned over as whole components.
-      for (std::size_t t = 0; t < seen.tris.size(); ++t) {
-        auto a = seen.tris[t], b = plain.tris[t];
-        std::sort(a.begin(), a.end());
-        std::sort(b.begin(), b.end());
-        ASSERT_EQ(a, b);
-      }
-      const MeshReport m = checkMesh(seen.pts, seen.tris, false);
-      EXPECT_TRUE(m.isCleanManifold()) << m.summary();
-      EXPECT_EQ(m.boundary_loops, ipd.getBoundaryLoops().size());
+      const auto sensor = [&](int) { return shift; };
+      const MeshReport without = checkMesh(plain.pts, plain.tris, false);
+      const MeshReport mr = checkMesh(seen.pts, seen.tris, false);
+      EXPECT_EQ(backFaces(seen.pts, seen.tris, sensor), 0u);
+      EXPECT_LE(mr.boundary_loops, without.boundary_loops + 2) << mr.summary();
+      EXPECT_LE(mr.components, without.components);
+      EXPECT_GE(mr.vertices_used, static_cast<std::size_t>(0.999 * without.vertices_used));
+      EXPECT_TRUE(mr.isCleanManifold()) << mr.summary();
+      EXPECT_EQ(mr.boundary_loops, ipd.getBoundaryLoops().size());
       // Loops still run along the front: the triangle on each loop edge s -> t traverses t -> s.
       std::set<std::pair<int, int>> directed;
       for (const auto& t : seen.tris)
@@ -456,7 +471,134 @@ TEST(Viewpoint, UnorganizedScansFaceTheirSensor) {
       EXPECT_LT(away, f.dropout > 0 ? 0.03 : 0.001);
       // Without the viewpoint a component faces whichever way its seed did.
       EXPECT_GT(static_cast<double>(facingAway(plain, shift)) / plain.tris.size(), 0.2);
+
+      // Grown in blocks, each block's seeds and triangles face the sensor too.
+      pcl::ImprovedIPD<pcl::PointXYZ> blocks;
+      pcl_ipd::Parameters in_blocks;
+      in_blocks.block_points = 4000;
+      blocks.setParameters(in_blocks);
+      blocks.setInputCloud(c);
+      blocks.setUseSensorOrigin(true);
+      std::vector<pcl::Vertices> block_polygons;
+      blocks.reconstruct(block_polygons);
+      EXPECT_GT(blocks.getRunSummary().blocks, 1);
+      Triangles block_tris;
+      for (const auto& v : block_polygons)
+        block_tris.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
+                              static_cast<int>(v.vertices[2])});
+      EXPECT_TRUE(checkMesh(seen.pts, block_tris, false).isCleanManifold());
+      EXPECT_EQ(backFaces(seen.pts, block_tris, sensor), 0u);
     }
+}
+
+} // namespace
+
+namespace {
+
+// Two scans from opposite sides merged into one cloud: scan A from the origin looking along +z,
+// scan B the same scene turned about y and seen from (0, 0, 10) looking back, so that its wall
+// faces +z and A's sensor lies behind it. One viewpoint cannot orient both; each point's own can.
+struct MergedScans {
+  pcl::PointCloud<pcl::PointWithViewpoint>::Ptr cloud{new pcl::PointCloud<pcl::PointWithViewpoint>};
+  std::size_t first_b = 0; ///< points of scan B come from here on
+  Eigen::Vector3d sensor_a = Eigen::Vector3d::Zero(), sensor_b{0.0, 0.0, 10.0};
+};
+
+MergedScans mergedScans() {
+  MergedScans m;
+  const ImageScan s = pcl_ipd_test::depthCameraScan(160, 120, 4);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(pcl_ipd::kPi, Eigen::Vector3d::UnitY()).matrix();
+  for (const bool b : {false, true}) {
+    if (b) m.first_b = m.cloud->size();
+    const Eigen::Vector3d sensor = b ? m.sensor_b : m.sensor_a;
+    for (const auto& p : s.points) {
+      if (!p.allFinite()) continue;
+      const Eigen::Vector3d q = b ? Eigen::Vector3d(turn * p + sensor) : p;
+      m.cloud->push_back(
+          pcl::PointWithViewpoint(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                  static_cast<float>(q.z()), static_cast<float>(sensor.x()),
+                                  static_cast<float>(sensor.y()), static_cast<float>(sensor.z())));
+    }
+  }
+  return m;
+}
+
+// Triangles of scan A facing away from sensor A, and of scan B from sensor B.
+std::size_t facingAwayFromOwnSensor(const MergedScans& m, const std::vector<pcl::Vertices>& polys) {
+  std::size_t n = 0;
+  for (const auto& v : polys) {
+    const auto at = [&](int k) {
+      return (*m.cloud)[v.vertices[k]].getVector3fMap().cast<double>();
+    };
+    const Eigen::Vector3d a = at(0), nrm = (at(1) - a).cross(at(2) - a);
+    const bool a_saw = static_cast<std::size_t>(v.vertices[0]) < m.first_b;
+    const Eigen::Vector3d& sensor = a_saw ? m.sensor_a : m.sensor_b;
+    n += !(nrm.dot(sensor - a) > 0);
+  }
+  return n;
+}
+
+// Per-point viewpoints (issue 12, part 2): the point type's vp_x, vp_y, vp_z, or an array the
+// caller gives, turn each component to face the sensors of its points.
+TEST(Viewpoint, MergedScansFaceEachPointsSensor) {
+  const MergedScans m = mergedScans();
+  const auto run = [&](const std::function<void(pcl::ImprovedIPD<pcl::PointWithViewpoint>&)>& set,
+                       std::string* message = nullptr) {
+    pcl::ImprovedIPD<pcl::PointWithViewpoint> ipd;
+    ipd.setInputCloud(m.cloud);
+    set(ipd);
+    std::vector<pcl::Vertices> polys;
+    ipd.reconstruct(polys);
+    if (message) *message = ipd.getRunSummary().message;
+    return polys;
+  };
+  // The point type's fields, by default.
+  const auto own = run([](auto&) {});
+  ASSERT_GT(own.size(), 20000u);
+  Triangles tris;
+  for (const auto& v : own)
+    tris.push_back({static_cast<int>(v.vertices[0]), static_cast<int>(v.vertices[1]),
+                    static_cast<int>(v.vertices[2])});
+  Points pts;
+  for (const auto& p : *m.cloud) pts.push_back(p.getVector3fMap().cast<double>());
+  EXPECT_TRUE(checkMesh(pts, tris, false).isCleanManifold());
+  // Grazing triangles at silhouettes may face away, as in a single scan (see above).
+  EXPECT_LT(facingAwayFromOwnSensor(m, own), own.size() / 1000);
+  EXPECT_EQ(backFaces(pts, tris,
+                      [&](int v) {
+                        return static_cast<std::size_t>(v) < m.first_b ? m.sensor_a : m.sensor_b;
+                      }),
+            0u);
+
+  // One viewpoint turns scan B's wall away from its sensor.
+  const auto one = run([&](auto& ipd) {
+    ipd.setUseViewpointFields(false);
+    ipd.setViewpoint(m.sensor_a);
+  });
+  EXPECT_GT(facingAwayFromOwnSensor(m, one), own.size() / 5);
+
+  // An array given by the caller outranks the fields; where its entries are NaN, the single
+  // viewpoint votes instead.
+  auto given = std::make_shared<std::vector<Eigen::Vector3d>>(m.cloud->size(), m.sensor_b);
+  for (std::size_t p = 0; p < m.first_b; ++p)
+    (*given)[p] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const auto mixed = run([&](auto& ipd) {
+    ipd.setPointViewpoints(given);
+    ipd.setViewpoint(m.sensor_a);
+  });
+  EXPECT_EQ(facingAwayFromOwnSensor(m, mixed), facingAwayFromOwnSensor(m, own));
+
+  // Fields off and no viewpoint: the seeds decide, and scan B's wall faces the wrong way.
+  const auto none = run([](auto& ipd) { ipd.setUseViewpointFields(false); });
+  EXPECT_GT(facingAwayFromOwnSensor(m, none), own.size() / 5);
+
+  // An array of the wrong size is an error, not a silent guess.
+  std::string message;
+  const auto bad = run(
+      [&](auto& ipd) { ipd.setPointViewpoints(std::make_shared<std::vector<Eigen::Vector3d>>(3)); },
+      &message);
+  EXPECT_TRUE(bad.empty());
+  EXPECT_NE(message.find("viewpoints were given"), std::string::npos) << message;
 }
 
 } // namespace

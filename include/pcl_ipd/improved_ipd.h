@@ -135,9 +135,9 @@ public:
     params_.max_edge_length = {a, b, c};
   }
 
-  /** \brief The points are one scan seen from `viewpoint`: each component of the mesh is turned
-   * to face it (pcl_ipd::Parameters::use_viewpoint). Not for clouds merged from several
-   * views. */
+  /** \brief The points are one scan seen from `viewpoint`: seeds face it and no triangle is a
+   * back face to it (pcl_ipd::Parameters::use_viewpoint). Not for clouds merged from several
+   * views (see setPointViewpoints()). */
   void setViewpoint(const Eigen::Vector3d& viewpoint) {
     params_.use_viewpoint = true;
     params_.viewpoint = viewpoint;
@@ -145,11 +145,27 @@ public:
   /** \brief As setViewpoint(), from the input cloud's sensor_origin_ at each reconstruct(). */
   void setUseSensorOrigin(bool use) { use_sensor_origin_ = use; }
   bool getUseSensorOrigin() const { return use_sensor_origin_; }
-  /** \brief No viewpoint (the default): an unorganized cloud may come from many views. */
+  /** \brief No viewpoint (the default): an unorganized cloud may come from many views. Per-point
+   * viewpoints (setPointViewpoints(), the point type's fields) are still used. */
   void unsetViewpoint() {
     params_.use_viewpoint = false;
     use_sensor_origin_ = false;
   }
+
+  /** \brief Where the sensor that saw each point stood, one entry per point of the input cloud
+   * (in its frame), for a cloud merged from scans taken from several places: the mesh faces
+   * the sensors of its points as setViewpoint() faces one (docs/algorithm.md §6). An entry with
+   * a non-finite coordinate gives no vote; a setViewpoint() or setUseSensorOrigin() viewpoint,
+   * if set, votes for it instead. Takes precedence over the point type's vp_x, vp_y, vp_z. A
+   * size other than the cloud's is an error at reconstruct(). nullptr (the default): none. */
+  using Viewpoints = std::vector<Eigen::Vector3d>;
+  using ViewpointsConstPtr = std::shared_ptr<const Viewpoints>;
+  void setPointViewpoints(const ViewpointsConstPtr& viewpoints) { point_viewpoints_ = viewpoints; }
+  ViewpointsConstPtr getPointViewpoints() const { return point_viewpoints_; }
+  /** \brief Whether a point type with viewpoint fields (pcl::PointWithViewpoint's vp_x, vp_y,
+   * vp_z) gives each point's viewpoint as setPointViewpoints() does (default true). */
+  void setUseViewpointFields(bool use) { use_viewpoint_fields_ = use; }
+  bool getUseViewpointFields() const { return use_viewpoint_fields_; }
 
   /** \brief All parameters at once. */
   void setParameters(const pcl_ipd::Parameters& params) { params_ = params; }
@@ -251,6 +267,8 @@ private:
   std::vector<pcl::Vertices> initial_polygons_;
   bool initial_trusted_ = false;
   bool use_sensor_origin_ = false;
+  ViewpointsConstPtr point_viewpoints_;
+  bool use_viewpoint_fields_ = true;
   bool init_failed_ = false; ///< the last run's initCompute() failed
 
   pcl::Indices usable_; ///< cloud indices of the finite points among indices_

@@ -47,7 +47,7 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
                 max_surface_deviation_deg=None, retry_passes=None, max_hole_edges=None,
                 min_tunnel_edges=None, up=None, use_input_normals=None, block_points=None,
                 viewpoint=None, outward_centre=None, progress=None, mesh=None, trusted=False,
-                finished=None):
+                finished=None, viewpoints=None):
     """Triangulates unorganized points by improved IPD region growing.
 
     points: (N, 3) array (float32 or float64; rows with NaN or infinities are left out).
@@ -57,9 +57,11 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
     max_normal_deviation_deg, preferred_max_fold_deg, max_surface_deviation_deg,
     retry_passes, max_hole_edges, min_tunnel_edges, up (3 numbers), use_input_normals,
     block_points (0: one block; blocks grow in parallel, the mesh is the same on any number
-    of threads), viewpoint (3 numbers: the points are one scan from there, and each
-    component is turned to face it), outward_centre (3 numbers: seeds nothing else orients
+    of threads), viewpoint (3 numbers: the points are one scan from there; the mesh faces
+    it, with no back face), outward_centre (3 numbers: seeds nothing else orients
     face away from it, not from the points' centroid).
+    viewpoints: optional (N, 3), where the sensor that saw each point stood, for points merged
+    from scans taken from several places: the mesh faces its points' sensors. A row with NaN gives no vote (viewpoint, if given, votes for it instead).
     progress: optional callable taking a dict (stage, done, total, triangles); return False
     to cancel.
     mesh, trusted, finished: resume growth from these faces ((M, 3) indices into points,
@@ -79,7 +81,7 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
                    use_input_normals=use_input_normals, block_points=block_points,
                    viewpoint=viewpoint, outward_centre=outward_centre)
     faces, report = _pcl_ipd.reconstruct(points, normals, options, progress, mesh,
-                                         bool(trusted), finished)
+                                         bool(trusted), finished, viewpoints)
     return faces, Report(report)
 
 

@@ -323,12 +323,17 @@ template <class Engine> py::tuple runEngine(const py::object& progress, Engine e
 
 py::tuple reconstruct(const py::object& points, const py::object& normals, const py::dict& options,
                       const py::object& progress, const py::object& mesh, bool trusted,
-                      const py::object& finished) {
+                      const py::object& finished, const py::object& viewpoints) {
   const std::vector<Eigen::Vector3d> pts = toPoints(points, "points");
   std::vector<Eigen::Vector3d> nrm;
   if (!normals.is_none()) {
     nrm = toPoints(normals, "normals");
     if (nrm.size() != pts.size()) throw py::value_error("normals must have one row per point");
+  }
+  std::vector<Eigen::Vector3d> vps;
+  if (!viewpoints.is_none()) {
+    vps = toPoints(viewpoints, "viewpoints");
+    if (vps.size() != pts.size()) throw py::value_error("viewpoints must have one row per point");
   }
   const pcl_ipd::Parameters params = toParameters(options);
   pcl_ipd::GivenMesh given;
@@ -341,7 +346,7 @@ py::tuple reconstruct(const py::object& points, const py::object& normals, const
         pcl_ipd_py::toIndices(finished, "finished", static_cast<std::int64_t>(pts.size()));
   }
   return runEngine(progress, [&](const pcl_ipd::EngineCallbacks& callbacks) {
-    return pcl_ipd::resumeFromMesh(pts, nrm, given, params, callbacks);
+    return pcl_ipd::resumeFromMesh(pts, nrm, given, params, callbacks, {}, vps);
   });
 }
 
@@ -378,7 +383,8 @@ py::tuple reconstructImage(const py::object& points, const py::object& origin,
 PYBIND11_MODULE(_pcl_ipd, m) {
   m.doc() = "pcl_ipd's engine; use the pcl_ipd package";
   m.def("reconstruct", &reconstruct, py::arg("points"), py::arg("normals"), py::arg("options"),
-        py::arg("progress"), py::arg("mesh"), py::arg("trusted"), py::arg("finished"));
+        py::arg("progress"), py::arg("mesh"), py::arg("trusted"), py::arg("finished"),
+        py::arg("viewpoints"));
   m.def("reconstruct_image", &reconstructImage, py::arg("points"), py::arg("origin"),
         py::arg("orientation"), py::arg("options"), py::arg("progress"));
   pcl_ipd_py::bindSlabs(m);

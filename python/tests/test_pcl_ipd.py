@@ -84,6 +84,33 @@ def test_options_and_open_surfaces():
     assert np.all(report.states[::10] == pcl_ipd.PointState.NONE)
 
 
+def test_each_point_faces_its_own_sensor():
+    # Two patches seen from opposite sides: one from above, one from below.
+    rng = np.random.default_rng(5)
+    xy = rng.uniform(0, 1, size=(3000, 2))
+    a = np.column_stack([xy, 0.02 * np.sin(4 * xy[:, 0])])
+    b = a + (3.0, 0.0, 0.0)
+    points = np.vstack([a, b])
+    sensors = np.vstack([np.tile((0.5, 0.5, 4.0), (3000, 1)), np.tile((3.5, 0.5, -4.0), (3000, 1))])
+
+    def away(faces):
+        p = points[faces]
+        n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+        return int(np.sum(np.einsum('ij,ij->i', n, sensors[faces[:, 0]] - p[:, 0]) <= 0))
+
+    faces, _ = pcl_ipd.reconstruct(points, viewpoints=sensors)
+    check_manifold(points, faces)
+    assert away(faces) == 0
+    # One viewpoint turns the far patch away from its sensor.
+    faces, _ = pcl_ipd.reconstruct(points, viewpoint=(0.5, 0.5, 4.0))
+    assert away(faces) > len(faces) // 3
+    # NaN rows give no vote; the single viewpoint votes for them.
+    partial = sensors.copy()
+    partial[:3000] = np.nan
+    faces, _ = pcl_ipd.reconstruct(points, viewpoints=partial, viewpoint=(0.5, 0.5, 4.0))
+    assert away(faces) == 0
+
+
 @pytest.mark.parametrize("call, message", [
     (lambda: pcl_ipd.reconstruct(sphere(100)[:2]), "fewer than three"),
     (lambda: pcl_ipd.reconstruct(np.full((50, 3), np.nan)), "fewer than three"),
@@ -92,6 +119,7 @@ def test_options_and_open_surfaces():
     (lambda: pcl_ipd.reconstruct(sphere(100), theta_deg=95), "theta"),
     (lambda: pcl_ipd.reconstruct(sphere(100), energy="best"), "energy"),
     (lambda: pcl_ipd.reconstruct(sphere(100), normals=np.zeros((3, 3))), "normals"),
+    (lambda: pcl_ipd.reconstruct(sphere(100), viewpoints=np.zeros((3, 3))), "viewpoints"),
     (lambda: pcl_ipd.reconstruct(sphere(100), mesh=[[0, 1, 1000]]), "mesh face"),
     (lambda: pcl_ipd.reconstruct(np.array([["a", "b", "c"]] * 5)), "real numbers"),
     (lambda: pcl_ipd.reconstruct_image(np.zeros((4, 3))), "height, width, 3"),

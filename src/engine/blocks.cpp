@@ -96,6 +96,12 @@ PreparedCloud sliceOf(const PreparedCloud& c, const Plan& plan, int b) {
   s.centre = c.centre;
   s.has_outward_centre = c.has_outward_centre;
   s.outward_centre = c.outward_centre;
+  s.has_viewpoint = c.has_viewpoint;
+  s.viewpoint = c.viewpoint;
+  if (!c.viewpoints.empty()) {
+    s.viewpoints.resize(m);
+    for (int i = 0; i < m; ++i) s.viewpoints[i] = c.viewpoints[members[i]];
+  }
   return s;
 }
 

@@ -321,7 +321,7 @@ bool Grower::admissible(int a, int b, int c, const IndexedTriangle* pending,
       return false;
     }
   }
-  if (!alongSurface(a, b, c) || !fansStayFlat(a, b, c)) return false;
+  if (!alongSurface(a, b, c) || !facesSensors(a, b, c) || !fansStayFlat(a, b, c)) return false;
   // Triangles that do not intersect can still overlap along the surface: on a curved surface a
   // long edge (across a gap in the sampling) passes under its neighbours. Such a stack is a fold
   // that later leaves holes that nothing can close, or handles. Near a second sheet, a mesh

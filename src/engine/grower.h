@@ -186,6 +186,14 @@ private:
               Ear& ear);
   /// Triangle (a,b,c) lies within max_surface_deviation of its vertices' kNN planes.
   bool alongSurface(int a, int b, int c) const;
+  /// A scan sees surfaces from the front: triangle (a,b,c), seeds facing their sensors, does
+  /// not face away from the sensors that saw its points by more than kBackFace. Such a back
+  /// face is a pleat of the mesh, as over a noisy LiDAR wall (docs/algorithm.md §4 rule 10).
+  /// True when the points have no sensor.
+  bool facesSensors(int a, int b, int c) const;
+  /// A scan's seed faces its sensors with a cosine of at least this (either way, before it is
+  /// oriented): ring slivers seed no components.
+  static constexpr double kEdgeOnSeed = 0.2;
   bool wellShaped(int a, int b, int c) const;
   Eigen::Vector3d triangleNormal(int a, int b, int c) const;
 

@@ -14,6 +14,11 @@ namespace detail {
 
 /// See PreparedCloud::acrossSheets.
 constexpr double kAcrossShare = 0.75;
+/// A scan's triangle faces away from its sensors when the cosine between its normal and
+/// PreparedCloud::towardSensors is below minus this: a back face, which growth never makes.
+/// Measured on the bundled LiDAR sweeps with their sensor (docs/algorithm.md §6): 0.2 to 0.4
+/// all leave under 3 % of triangles facing away; 0.3 keeps their holes and components lowest.
+constexpr double kBackFace = 0.3;
 
 /// The point set as the growth sees it. Coordinates are centred on the points' per-axis median
 /// and scaled so that the median nearest-neighbour spacing is 1: every tolerance below is then
@@ -45,9 +50,28 @@ struct PreparedCloud {
   /// Parameters::viewpoint in working units, when it is used.
   bool has_viewpoint = false;
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  /// EngineInput::viewpoints in working units, NaN where unusable; empty when none were given.
+  std::vector<Eigen::Vector3d> viewpoints;
   /// Parameters::outward_centre in working units, when it is used.
   bool has_outward_centre = false;
   Eigen::Vector3d outward_centre = Eigen::Vector3d::Zero();
+
+  /// Whether the points have a sensor: Parameters::viewpoint, or some of their own.
+  bool hasSensors() const { return has_viewpoint || !viewpoints.empty(); }
+  /// The mean of the unit directions from `at` to the sensors that saw a, b and c (each its own
+  /// viewpoint, else the scan's), a third for each; zero when none has one. What a scan's
+  /// triangles are turned to face (docs/algorithm.md §4 rule 10, §6).
+  Eigen::Vector3d towardSensors(int a, int b, int c, const Eigen::Vector3d& at) const {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const int v : {a, b, c}) {
+      const bool own = !viewpoints.empty() && viewpoints[v].allFinite();
+      if (!own && !has_viewpoint) continue;
+      const Eigen::Vector3d ray = (own ? viewpoints[v] : viewpoint) - at;
+      const double len = ray.norm();
+      if (len > 0) sum += ray / len;
+    }
+    return sum / 3.0;
+  }
 
   const int* neighbours(int p) const { return knn.data() + static_cast<std::size_t>(p) * k; }
   int neighbourCount(int p) const { return knn_count[p]; }

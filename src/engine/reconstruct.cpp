@@ -61,23 +61,27 @@ void toCallerIndices(Result&& local, const std::vector<int>& kept, Result& r) {
 }
 
 Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-           const GivenMesh& given, const Parameters& params, const EngineCallbacks& callbacks,
+           const std::vector<Eigen::Vector3d>& viewpoints, const GivenMesh& given,
+           const Parameters& params, const EngineCallbacks& callbacks,
            const NeighbourSearch& search, bool may_crop);
 
 // run() on the part of the cloud a trusted mesh leaves open to change (resume_crop.h), the
 // result brought back to the whole cloud: the given triangles all, first, then the new ones.
 Result runCropped(const std::vector<Eigen::Vector3d>& points,
-                  const std::vector<Eigen::Vector3d>& normals, const GivenMesh& given,
+                  const std::vector<Eigen::Vector3d>& normals,
+                  const std::vector<Eigen::Vector3d>& viewpoints, const GivenMesh& given,
                   const detail::ResumeCrop& crop, const std::vector<char>& closed,
                   const Parameters& params, const EngineCallbacks& callbacks) {
   const std::size_t n = points.size();
   std::vector<int> local(n, -1);
   for (std::size_t i = 0; i < crop.points.size(); ++i) local[crop.points[i]] = static_cast<int>(i);
-  std::vector<Eigen::Vector3d> pts, nrm;
+  std::vector<Eigen::Vector3d> pts, nrm, vps;
   pts.reserve(crop.points.size());
   for (const int p : crop.points) pts.push_back(points[p]);
   if (normals.size() == n)
     for (const int p : crop.points) nrm.push_back(normals[p]);
+  if (viewpoints.size() == n)
+    for (const int p : crop.points) vps.push_back(viewpoints[p]);
   GivenMesh part({}, true, crop.finished);
   part.triangles.reserve(crop.triangles.size());
   for (const int t : crop.triangles) {
@@ -86,10 +90,10 @@ Result runCropped(const std::vector<Eigen::Vector3d>& points,
   }
   for (const int v : given.finished) // in range: run() checked
     if (local[v] >= 0) part.finished.push_back(local[v]);
-  Result c = run(pts, nrm, part, params, callbacks, {}, false);
+  Result c = run(pts, nrm, vps, part, params, callbacks, {}, false);
   // A refusal names triangles and points of the crop: the whole run names the caller's.
   if (c.triangles.size() < part.triangles.size() && !c.cancelled)
-    return run(points, normals, given, params, callbacks, {}, false);
+    return run(points, normals, viewpoints, given, params, callbacks, {}, false);
 
   Result r;
   r.states.assign(n, PointState::None);
@@ -130,7 +134,8 @@ Result runCropped(const std::vector<Eigen::Vector3d>& points,
 }
 
 Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-           const GivenMesh& given, const Parameters& params, const EngineCallbacks& callbacks,
+           const std::vector<Eigen::Vector3d>& viewpoints, const GivenMesh& given,
+           const Parameters& params, const EngineCallbacks& callbacks,
            const NeighbourSearch& search, bool may_crop) {
   const std::vector<std::array<int, 3>>& mesh = given.triangles;
   Result r;
@@ -138,6 +143,7 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
   r.states.assign(n, PointState::None);
   r.part_ids.assign(n, -1);
   r.message = validateParameters(params);
+  if (r.message.empty()) r.message = validateViewpointCount(viewpoints.size(), n);
   if (!r.message.empty()) return r;
 
   if (n >= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
@@ -166,7 +172,7 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
     // Enough points that k is never cut down for the crop alone.
     const std::size_t least = 4 * static_cast<std::size_t>(params.k_nearest + kExtraNeighbours + 1);
     if (detail::cropForResume(points, mesh, closed, least, crop))
-      return runCropped(points, normals, given, crop, closed, params, callbacks);
+      return runCropped(points, normals, viewpoints, given, crop, closed, params, callbacks);
   }
   std::vector<char> pinned;
   if (!mesh.empty()) {
@@ -263,6 +269,10 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
     in.normals.resize(m);
     for (int i = 0; i < m; ++i) in.normals[i] = normals[sel.kept[i]];
   }
+  if (viewpoints.size() == n) {
+    in.viewpoints.resize(m);
+    for (int i = 0; i < m; ++i) in.viewpoints[i] = viewpoints[sel.kept[i]];
+  }
 
   EngineCallbacks local = callbacks;
   std::unique_ptr<IndexMappingObserver<std::vector<int>>> mapped;
@@ -310,16 +320,18 @@ PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points,
 
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
-                         const EngineCallbacks& callbacks, const NeighbourSearch& search) {
-  return resumeFromMesh(points, normals, {}, params, callbacks, search);
+                         const EngineCallbacks& callbacks, const NeighbourSearch& search,
+                         const std::vector<Eigen::Vector3d>& viewpoints) {
+  return resumeFromMesh(points, normals, {}, params, callbacks, search, viewpoints);
 }
 
 Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
                       const Parameters& params, const EngineCallbacks& callbacks,
-                      const NeighbourSearch& search) {
+                      const NeighbourSearch& search,
+                      const std::vector<Eigen::Vector3d>& viewpoints) {
   try {
-    return run(points, normals, mesh, params, callbacks, search, true);
+    return run(points, normals, viewpoints, mesh, params, callbacks, search, true);
   } catch (const std::bad_alloc&) {
     Result r;
     r.message = "out of memory for " + std::to_string(points.size()) + " points";

@@ -62,9 +62,19 @@ bool Grower::seedTriangleFor(int p, Triangle& seed, bool along_plane) {
   std::sort(candidates_.begin(), candidates_.end());
   // The seed obeys the rule every triangle obeys (docs/algorithm.md §4).
   for (const Candidate& c : candidates_) {
-    if (along_plane && !alongPlane(triangleNormal(p, q, c.index), plane)) continue;
-    if (!admissible(p, q, c.index)) continue;
-    seed = {p, q, c.index};
+    const Eigen::Vector3d n = triangleNormal(p, q, c.index);
+    if (along_plane && !alongPlane(n, plane)) continue;
+    // A scan's seed is judged the way it will face: towards its sensors (orientSeed()). One
+    // seen edge-on is a sliver across a scan line, not a piece of surface (§6).
+    int a = q, b = c.index;
+    if (cloud_.hasSensors()) {
+      const Eigen::Vector3d at = (pos_[p] + pos_[a] + pos_[b]) / 3.0;
+      const double facing = n.dot(cloud_.towardSensors(p, a, b, at));
+      if (std::abs(facing) < kEdgeOnSeed) continue;
+      if (facing < 0) std::swap(a, b);
+    }
+    if (!admissible(p, a, b)) continue;
+    seed = {p, a, b};
     orientSeed(seed);
     return true;
   }
@@ -106,7 +116,12 @@ double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) {
 void Grower::orientSeed(Triangle& seed) {
   const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
   double vote = 0;
-  if (params_.use_input_normals && !cloud_.normals.empty()) {
+  // A scan's surface faces the sensor that saw it (docs/algorithm.md §6).
+  if (cloud_.hasSensors()) {
+    const Eigen::Vector3d at = (pos_[seed[0]] + pos_[seed[1]] + pos_[seed[2]]) / 3.0;
+    vote = n.dot(cloud_.towardSensors(seed[0], seed[1], seed[2], at));
+  }
+  if (vote == 0 && params_.use_input_normals && !cloud_.normals.empty()) {
     const Eigen::Vector3d s =
         cloud_.normals[seed[0]] + cloud_.normals[seed[1]] + cloud_.normals[seed[2]];
     if (s.norm() > 0.5) vote = s.dot(n);

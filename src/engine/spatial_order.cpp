@@ -69,6 +69,11 @@ EngineInput toWorkingOrder(EngineInput in, const SpatialOrder& o) {
     for (int p = 0; p < n; ++p) w.normals[p] = in.normals[o.order[p]];
   }
   in.normals = {};
+  if (in.viewpoints.size() == static_cast<std::size_t>(n)) {
+    w.viewpoints.resize(n);
+    for (int p = 0; p < n; ++p) w.viewpoints[p] = in.viewpoints[o.order[p]];
+  }
+  in.viewpoints = {};
   w.neighbours.resize(static_cast<std::size_t>(n) * stride);
   for (int p = 0; p < n; ++p) {
     const int* src = in.neighbours.data() + static_cast<std::size_t>(o.order[p]) * stride;

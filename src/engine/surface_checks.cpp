@@ -24,6 +24,12 @@ bool Grower::alongSurface(int a, int b, int c) const {
   return true;
 }
 
+bool Grower::facesSensors(int a, int b, int c) const {
+  if (!cloud_.hasSensors()) return true;
+  const Eigen::Vector3d at = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
+  return triangleNormal(a, b, c).dot(cloud_.towardSensors(a, b, c, at)) >= -kBackFace;
+}
+
 // Where a second sheet is near (a plate's rim), a triangle may cut across it: from one face to
 // the other straight through the plate, with the rim's points left outside it. Seen along its
 // normal, such a triangle covers free points that lie within half its size of its plane; a

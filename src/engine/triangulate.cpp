@@ -56,9 +56,12 @@ void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mes
   }
 }
 
-// A scan's surface faces its sensor. Growth orients each component from its seed (§2), which
-// on a scan may face either way; a whole component turned over stays consistently oriented.
-// Components holding given triangles keep them as they are.
+// A scan's surface faces its sensor. Growth seeds each component facing it and makes no back
+// face (§4 rule 10, §6), but joined blocks are turned as their neighbours face (§8): a whole
+// component turned over stays consistently oriented. Only triangles that clearly face towards
+// or away vote (beyond kBackFace): grazing ones say nothing, and growth leaves some at just
+// under the limit, whose area could otherwise outvote the rest. Each vertex votes for the
+// sensor that saw it. Components holding given triangles keep them as they are.
 void faceViewpoint(const detail::PreparedCloud& c, std::size_t given, GrowthObserver* observer,
                    Result& r) {
   std::vector<double> vote(r.components, 0.0);
@@ -66,12 +69,13 @@ void faceViewpoint(const detail::PreparedCloud& c, std::size_t given, GrowthObse
   for (std::size_t t = 0; t < r.triangles.size(); ++t) {
     const auto& tri = r.triangles[t];
     const int part = r.part_ids[tri[0]];
+    if (t < given) fixed[part] = 1;
     const Eigen::Vector3d& a = c.pos[tri[0]];
     const Eigen::Vector3d n = (c.pos[tri[1]] - a).cross(c.pos[tri[2]] - a);
-    const Eigen::Vector3d ray = c.viewpoint - (a + c.pos[tri[1]] + c.pos[tri[2]]) / 3.0;
-    const double len = ray.norm();
-    if (len > 0) vote[part] += n.dot(ray) / len; // area times the cosine
-    if (t < given) fixed[part] = 1;
+    const Eigen::Vector3d centroid = (a + c.pos[tri[1]] + c.pos[tri[2]]) / 3.0;
+    const Eigen::Vector3d toward = c.towardSensors(tri[0], tri[1], tri[2], centroid);
+    const double cosine = n.dot(toward); // area times the cosine
+    if (std::abs(cosine) > detail::kBackFace * n.norm()) vote[part] += cosine;
   }
   std::vector<char> flip(r.components, 0);
   for (int p = 0; p < r.components; ++p) flip[p] = vote[p] < 0 && !fixed[p];
@@ -155,12 +159,20 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   const std::vector<detail::Triangle> given = std::move(input.mesh);
   const bool trusted = input.mesh_trusted;
   const std::vector<int> finished = std::move(input.mesh_finished);
+  const std::vector<Eigen::Vector3d> viewpoints = std::move(input.viewpoints);
   input = EngineInput(); // the working copy has everything; this is ~170 bytes a point
   r.duplicates = cloud.duplicates;
   r.mean_spacing = cloud.spacing;
   if (prepared && p.use_viewpoint) {
     cloud.has_viewpoint = true;
     cloud.viewpoint = (p.viewpoint - cloud.centre) / cloud.spacing; // working units, as pos
+  }
+  if (prepared && viewpoints.size() == cloud.pos.size()) {
+    cloud.viewpoints.resize(viewpoints.size());
+    for (std::size_t v = 0; v < viewpoints.size(); ++v)
+      cloud.viewpoints[v] = usablePosition(viewpoints[v])
+                                ? Eigen::Vector3d((viewpoints[v] - cloud.centre) / cloud.spacing)
+                                : Eigen::Vector3d::Constant(std::nan(""));
   }
   if (prepared && p.use_outward_centre) {
     cloud.has_outward_centre = true;
@@ -282,7 +294,7 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
   r.components =
       detail::labelComponents(r.triangles, static_cast<int>(r.states.size()), r.part_ids);
   r.boundary_loops = detail::frontLoops(mesh);
-  if (cloud.has_viewpoint) faceViewpoint(cloud, given.size(), callbacks.observer, r);
+  if (cloud.hasSensors()) faceViewpoint(cloud, given.size(), callbacks.observer, r);
   r.times.output = since(t0);
 
   r.ok = !r.triangles.empty();
@@ -295,6 +307,12 @@ Result grow(EngineInput input, const Parameters& params, const EngineCallbacks& 
 }
 
 } // namespace
+
+std::string validateViewpointCount(std::size_t viewpoints, std::size_t points) {
+  if (viewpoints == 0 || viewpoints == points) return {};
+  return std::to_string(viewpoints) + " viewpoints were given for " + std::to_string(points) +
+         " points (none, or one per point)";
+}
 
 Result triangulate(EngineInput input, const Parameters& params, const EngineCallbacks& callbacks) {
   Result r;
@@ -310,6 +328,8 @@ Result triangulate(EngineInput input, const Parameters& params, const EngineCall
     r.message = "inconsistent engine input (neighbour lists do not match the points)";
     return r;
   }
+  r.message = validateViewpointCount(input.viewpoints.size(), input.points.size());
+  if (!r.message.empty()) return r;
   const auto t0 = Clock::now();
   const detail::SpatialOrder order = detail::mortonOrder(input.points);
   input = detail::toWorkingOrder(std::move(input), order);

@@ -164,6 +164,58 @@ assert r["method"] == "growth" and r["parameters"]["viewpoint"] == [0, 0, 1], r
 print("ok: unorganized scan with a viewpoint")'; then
   fail=1
 fi
+# Scans from opposite sides: each point faces its own sensor, from the points' vp_x, vp_y, vp_z,
+# or with -sensor from each scan's VIEWPOINT (moved by its pose).
+python3 - "$tmp" <<'PY'
+import math, random, sys
+d = sys.argv[1]
+random.seed(5)
+patch = [(random.random(), random.random()) for _ in range(2000)]
+patch = [(x, y, 0.02 * math.sin(4 * x)) for x, y in patch]
+def pcd(name, rows, fields, viewpoint="0 0 0"):
+    n = len(fields.split())
+    with open(d + "/" + name, "w") as out:
+        out.write("VERSION 0.7\nFIELDS %s\nSIZE%s\nTYPE%s\nCOUNT%s\n" % (fields, " 4" * n, " F" * n, " 1" * n))
+        out.write("WIDTH %d\nHEIGHT 1\nVIEWPOINT %s 1 0 0 0\nPOINTS %d\nDATA ascii\n" % (len(rows), viewpoint, len(rows)))
+        out.write("\n".join(" ".join("%.9g" % v for v in r) for r in rows) + "\n")
+pcd("up.pcd", patch, "x y z", "0.5 0.5 4")
+# Turned about x and moved: x + 3, 1 - y, -z, so its sensor is at (3.5, 0.5, -4).
+with open(d + "/flip.txt", "w") as out:
+    out.write("1 0 0 3\n0 -1 0 1\n0 0 -1 0\n0 0 0 1\n")
+both = [p + (0.5, 0.5, 4) for p in patch] + [(x + 3, 1 - y, -z, 3.5, 0.5, -4) for x, y, z in patch]
+pcd("vp.pcd", both, "x y z vp_x vp_y vp_z")
+PY
+facing='
+import sys
+lines = open(sys.argv[1], "rb").read().decode().split("\n")
+end = lines.index("end_header")
+nv = nf = 0
+for l in lines[:end]:
+    if l.startswith("element vertex"): nv = int(l.split()[2])
+    if l.startswith("element face"): nf = int(l.split()[2])
+v = [list(map(float, l.split()[:3])) for l in lines[end + 1:end + 1 + nv]]
+away = 0
+for l in lines[end + 1 + nv:end + 1 + nv + nf]:
+    a, b, c = (v[int(i)] for i in l.split()[1:4])
+    u = [b[i] - a[i] for i in range(3)]; w = [c[i] - a[i] for i in range(3)]
+    n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
+    s = (0.5, 0.5, 4) if a[0] < 2 else (3.5, 0.5, -4)
+    away += sum(n[i] * (s[i] - a[i]) for i in range(3)) <= 0
+assert nf > 6000 and away == 0, (nf, away)
+print("ok: each point faces its own sensor,", nf, "triangles")'
+if ! "$prog" "$tmp/vp.pcd" "$tmp/vp.ply" -q -ascii -json | python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+assert r["viewpoints"] == "each point'"'"'s vp_x, vp_y, vp_z", r' || ! python3 -c "$facing" "$tmp/vp.ply"; then
+  fail=1
+fi
+if ! "$prog" "$tmp/up.pcd" "$tmp/scans.ply" -q -ascii -json -sensor -add "$tmp/up.pcd,$tmp/flip.txt" |
+  python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+assert r["viewpoints"] == "each scan'"'"'s VIEWPOINT", r' || ! python3 -c "$facing" "$tmp/scans.ply"; then
+  fail=1
+fi
 expect 2 "auto" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -grid sometimes
 expect 2 "depth jump" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -depth_jump 2
 expect 2 "max_edge" -- "$prog" "$tmp/depth.pcd" "$tmp/depth.ply" -max_edge 1,2,3,4

@@ -38,7 +38,8 @@ using NeighbourSearch =
     std::function<bool(const std::vector<int>& kept, int stride, std::vector<int>& neighbours)>;
 
 /// \brief Triangulates `points` (double coordinates up to kMaxCoordinate, at any offset: the
-/// engine works relative to a robust local origin). `normals` is empty or one per point. Indices in
+/// engine works relative to a robust local origin). `normals` is empty or one per point, and so is
+/// `viewpoints`: where the sensor that saw each point stood (EngineInput::viewpoints). Indices in
 /// the result refer to `points`; non-finite points and copies get PointState::None.
 ///
 /// k is reduced, with a warning, when the cloud has fewer than k + 1 distinct points. Never
@@ -47,7 +48,8 @@ using NeighbourSearch =
 /// Result::ok, cancelled and message.
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
-                         const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {});
+                         const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {},
+                         const std::vector<Eigen::Vector3d>& viewpoints = {});
 
 /// \brief Triangles to resume growth from, with how far they are to be trusted.
 struct GivenMesh {
@@ -84,6 +86,7 @@ struct GivenMesh {
 Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
                       const Parameters& params, const EngineCallbacks& callbacks = {},
-                      const NeighbourSearch& search = {});
+                      const NeighbourSearch& search = {},
+                      const std::vector<Eigen::Vector3d>& viewpoints = {});
 
 } // namespace pcl_ipd

@@ -21,6 +21,12 @@ struct EngineInput {
   int stride = 0;
   /// Optional: empty, or one per point; non-finite or zero entries are ignored.
   std::vector<Eigen::Vector3d> normals;
+  /// Optional: empty, or one per point: where the sensor that saw the point stood, in the
+  /// points' frame (clouds merged from several scans, each with its own origin). The mesh
+  /// faces the sensors of its points as Parameters::viewpoint faces one (docs/algorithm.md §6).
+  /// An entry that is not usablePosition() gives no vote; Parameters::viewpoint, when used,
+  /// votes for it instead.
+  std::vector<Eigen::Vector3d> viewpoints;
   /// Optional: triangles already made on some of the points, each counter-clockwise about its
   /// outward normal, to resume growth from (docs/algorithm.md §7). They must form an oriented
   /// edge- and vertex-manifold mesh without degenerate or intersecting triangles; they stay as
@@ -50,5 +56,9 @@ Result triangulate(EngineInput input, const Parameters& params,
 
 /// \brief Checks the parameters; returns an empty string when they are usable.
 std::string validateParameters(const Parameters& params);
+
+/// \brief Checks that there are no per-point viewpoints or one per point (EngineInput::viewpoints);
+/// returns an empty string when so, else what is wrong.
+std::string validateViewpointCount(std::size_t viewpoints, std::size_t points);
 
 } // namespace pcl_ipd

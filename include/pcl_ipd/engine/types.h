@@ -108,9 +108,10 @@ struct Parameters {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   /// When normals are supplied, use them to orient seed triangles.
   bool use_input_normals = true;
-  /// The points are one scan, seen from `viewpoint` (in their frame): each component of the mesh
-  /// is turned to face it (docs/algorithm.md §6). Off by default: a cloud merged from several
-  /// views has no one viewpoint. Organized clouds on their grid always face their sensor; this
+  /// The points are one scan, seen from `viewpoint` (in their frame): seeds face it, none is
+  /// taken edge-on to it, no triangle is a back face to it, and each component is turned to
+  /// face it (docs/algorithm.md §4 rule 10, §6). Off by default: a cloud merged from several
+  /// views has no one viewpoint (see EngineInput::viewpoints). Organized clouds on their grid always face their sensor; this
   /// is for unorganized scans.
   bool use_viewpoint = false;
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();

@@ -219,8 +219,27 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     params.use_viewpoint = true;
     params.viewpoint = input_->sensor_origin_.template head<3>().template cast<double>();
   }
+  std::vector<Eigen::Vector3d> viewpoints;
+  if (point_viewpoints_) {
+    if (point_viewpoints_->size() != input_->size()) {
+      summary_.message = pcl_ipd::validateViewpointCount(point_viewpoints_->size(), input_->size());
+      PCL_ERROR("[pcl::%s::reconstruct] %s.\n", name, summary_.message.c_str());
+      return;
+    }
+    viewpoints.resize(n);
+    for (int p = 0; p < n; ++p) viewpoints[p] = (*point_viewpoints_)[usable_[p]];
+  } else if constexpr (pcl::traits::has_field<PointInT, pcl::fields::vp_x>::value) {
+    if (use_viewpoint_fields_) {
+      viewpoints.resize(n);
+      for (int p = 0; p < n; ++p) {
+        const PointInT& q = (*input_)[usable_[p]];
+        viewpoints[p] = Eigen::Vector3f(q.vp_x, q.vp_y, q.vp_z).template cast<double>();
+      }
+    }
+  }
   pcl_ipd::Result result =
-      pcl_ipd::resumeFromMesh(points, normals, given, params, callbacks, search);
+      pcl_ipd::resumeFromMesh(points, normals, given, params, callbacks, search, viewpoints);
+  viewpoints = std::vector<Eigen::Vector3d>();
   given = pcl_ipd::GivenMesh();
   points = std::vector<Eigen::Vector3d>();
   normals = std::vector<Eigen::Vector3d>();

@@ -111,8 +111,8 @@ struct Parameters {
   /// The points are one scan, seen from `viewpoint` (in their frame): seeds face it, none is
   /// taken edge-on to it, no triangle is a back face to it, and each component is turned to
   /// face it (docs/algorithm.md §4 rule 10, §6). Off by default: a cloud merged from several
-  /// views has no one viewpoint (see EngineInput::viewpoints). Organized clouds on their grid always face their sensor; this
-  /// is for unorganized scans.
+  /// views has no one viewpoint (see EngineInput::viewpoints). Organized clouds on their grid
+  /// always face their sensor; this is for unorganized scans.
   bool use_viewpoint = false;
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   /// A seed that neither input normals, nor the mesh near it, nor `up` orients faces away from

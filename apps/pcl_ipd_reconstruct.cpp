@@ -114,11 +114,11 @@ void printUsage(std::FILE* out, const char* program) {
       "  -viewpoint x,y,z      the sensor's origin (default: the PCD's VIEWPOINT, else\n"
       "                        0,0,0); organized clouds are seen from it, and an\n"
       "                        unorganized one is taken for one scan from there: its\n"
-      "                        triangles are turned to face it\n"
+      "                        seeds face it and no triangle is a back face to it\n"
       "  -sensor               an unorganized cloud is one scan from the PCD's VIEWPOINT;\n"
-      "                        with -add, each scan faces its own file's VIEWPOINT\n"
-      "                        (moved by its pose). Without -viewpoint, points with\n"
-      "                        vp_x, vp_y, vp_z fields face those, each its own\n"
+      "                        with -add, each scan from its own file's VIEWPOINT\n"
+      "                        (moved by its pose). Points with vp_x, vp_y, vp_z fields\n"
+      "                        are always seen from those, each from its own\n"
       "  -ascii                write ASCII instead of binary PLY (OBJ is always text,"
       " VTK binary)\n"
       "  -json                 print the report as one JSON object on stdout\n"
@@ -824,6 +824,9 @@ int run(const Options& o) {
       return g_interrupted.load() ? interruptedExitCode() : kExitFailure;
     }
     scan_ends.push_back(static_cast<std::size_t>(cloud.width) * cloud.height);
+    if (o.sensor && !scan_info.viewpoint.given)
+      print_warn("Warning: '%s' has no VIEWPOINT: its sensor is taken at its own origin\n",
+                 file.c_str());
     const auto& at = scan_info.viewpoint.origin;
     scan_origins.push_back((pose * Eigen::Vector4d(at[0], at[1], at[2], 1)).head<3>());
   }
@@ -832,27 +835,30 @@ int run(const Options& o) {
   // With normals the engine can orient seeds by them.
   std::vector<Eigen::Vector3d> points, normals;
   const bool use_normals = layout.hasNormals() && o.params.use_input_normals;
-  // What the triangles face, for growth: the sensor given on the command line; else each
-  // point's own (vp_x, vp_y, vp_z); else with -sensor the file's, or each scan's file's.
+  // What the triangles face, for growth: each point's own sensor (vp_x, vp_y, vp_z; with -sensor
+  // and -add, each scan's VIEWPOINT), and for points without one the sensor given on the
+  // command line, or with -sensor the input's VIEWPOINT (docs/algorithm.md §6).
   pcl_ipd::Parameters params = o.params;
   std::vector<Eigen::Vector3d> viewpoints;
-  if (o.has_viewpoint) {
-    params.use_viewpoint = true;
-    params.viewpoint = o.viewpoint;
-    r.viewpoints = pcl_ipd_cli::formatVector(o.viewpoint);
-  } else if (layout.hasViewpoints()) {
+  std::string own;
+  if (layout.hasViewpoints()) {
     pcl_ipd_cli::toViewpoints(cloud, layout, viewpoints);
-    r.viewpoints = "each point's vp_x, vp_y, vp_z";
-  } else if (o.sensor && o.adds.empty()) {
-    params.use_viewpoint = true;
-    params.viewpoint = scan_origins[0];
-    r.viewpoints = pcl_ipd_cli::formatVector(scan_origins[0]);
-  } else if (o.sensor) {
+    own = "each point's vp_x, vp_y, vp_z";
+  } else if (o.sensor && !o.adds.empty()) {
     viewpoints.resize(r.points_total);
     for (std::size_t s = 0, begin = 0; s < scan_ends.size(); begin = scan_ends[s++])
       std::fill(viewpoints.begin() + begin, viewpoints.begin() + scan_ends[s], scan_origins[s]);
-    r.viewpoints = "each scan's VIEWPOINT";
+    own = "each scan's VIEWPOINT";
   }
+  if (o.has_viewpoint || (o.sensor && viewpoints.empty()) || (o.sensor && layout.hasViewpoints())) {
+    params.use_viewpoint = true;
+    params.viewpoint = o.has_viewpoint ? o.viewpoint : scan_origins[0];
+  }
+  if (params.use_viewpoint)
+    r.viewpoints = own.empty() ? pcl_ipd_cli::formatVector(params.viewpoint)
+                               : own + ", else " + pcl_ipd_cli::formatVector(params.viewpoint);
+  else if (!own.empty())
+    r.viewpoints = own;
   pcl_ipd_cli::toPoints(cloud, layout, points, use_normals ? &normals : nullptr);
   r.points_finite = static_cast<std::size_t>(
       std::count_if(points.begin(), points.end(), [](const auto& p) { return p.allFinite(); }));

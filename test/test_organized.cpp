@@ -2,6 +2,7 @@
 // scans with ground truth, the bundled RGB-D frames against OrganizedFastMesh, and the ways an
 // image can be wrong.
 #include <pcl_ipd/engine/organized.h>
+#include <pcl_ipd/engine/reconstruct.h>
 #include <pcl_ipd/improved_ipd.h>
 
 #include <support/mesh_checker.h>
@@ -495,6 +496,47 @@ TEST(Viewpoint, UnorganizedScansFaceTheirSensor) {
 
 namespace {
 
+// A scan that sees its surface only at grazing angles (a floor 10-20 m off, seen from 0.8 m
+// above it): its seeds are all edge-on, and the last seed round still gives it a mesh.
+TEST(Viewpoint, GrazingScanStillMeshes) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> x(10.0, 20.0), y(-3.0, 3.0);
+  Points pts(6000);
+  for (auto& p : pts) p = Eigen::Vector3d(x(rng), y(rng), 0.0);
+  pcl_ipd::Parameters params;
+  params.use_viewpoint = true;
+  params.viewpoint = Eigen::Vector3d(0.0, 0.0, 0.8);
+  const pcl_ipd::Result r = pcl_ipd::reconstructPoints(pts, {}, params);
+  ASSERT_TRUE(r.ok) << r.message;
+  const MeshReport m = checkMesh(pts, r.triangles);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_GT(m.vertices_used, pts.size() * 99 / 100) << m.summary();
+  for (const auto& t : r.triangles)
+    ASSERT_GT((pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z(), 0.0);
+}
+
+// The sensor outranks input normals, also where blocks are joined: a plate seen from above
+// with normals pointing down is grown in blocks that all face up, and they join as one.
+TEST(Viewpoint, SensorOutranksNormalsInBlocks) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Points pts(40000), normals(40000, -Eigen::Vector3d::UnitZ());
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), 0.0);
+  pcl_ipd::Parameters params;
+  params.use_viewpoint = true;
+  params.viewpoint = Eigen::Vector3d(0.0, 0.0, 3.0);
+  params.block_points = 5000;
+  const pcl_ipd::Result r = pcl_ipd::reconstructPoints(pts, normals, params);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_GT(r.blocks, 1);
+  const MeshReport m = checkMesh(pts, r.triangles);
+  EXPECT_TRUE(m.isCleanManifold()) << m.summary();
+  EXPECT_EQ(m.components, 1u) << m.summary();
+  EXPECT_LE(m.boundary_loops, 2u) << m.summary();
+  for (const auto& t : r.triangles)
+    ASSERT_GT((pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z(), 0.0);
+}
+
 // Two scans from opposite sides merged into one cloud: scan A from the origin looking along +z,
 // scan B the same scene turned about y and seen from (0, 0, 10) looking back, so that its wall
 // faces +z and A's sensor lies behind it. One viewpoint cannot orient both; each point's own can.
@@ -542,10 +584,11 @@ std::size_t facingAwayFromOwnSensor(const MergedScans& m, const std::vector<pcl:
 // caller gives, turn each component to face the sensors of its points.
 TEST(Viewpoint, MergedScansFaceEachPointsSensor) {
   const MergedScans m = mergedScans();
+  using ViewCloud = pcl::PointCloud<pcl::PointWithViewpoint>;
   const auto run = [&](const std::function<void(pcl::ImprovedIPD<pcl::PointWithViewpoint>&)>& set,
-                       std::string* message = nullptr) {
+                       std::string* message = nullptr, ViewCloud::Ptr cloud = nullptr) {
     pcl::ImprovedIPD<pcl::PointWithViewpoint> ipd;
-    ipd.setInputCloud(m.cloud);
+    ipd.setInputCloud(cloud ? cloud : m.cloud);
     set(ipd);
     std::vector<pcl::Vertices> polys;
     ipd.reconstruct(polys);
@@ -577,16 +620,31 @@ TEST(Viewpoint, MergedScansFaceEachPointsSensor) {
   });
   EXPECT_GT(facingAwayFromOwnSensor(m, one), own.size() / 5);
 
-  // An array given by the caller outranks the fields; where its entries are NaN, the single
-  // viewpoint votes instead.
+  // An array given by the caller outranks the fields (here all wrong: scan A's sensor for
+  // every point); where its entries are NaN, the single viewpoint stands in for them.
+  ViewCloud::Ptr wrong(new ViewCloud(*m.cloud));
+  for (auto& p : *wrong) {
+    p.vp_x = static_cast<float>(m.sensor_a.x());
+    p.vp_y = static_cast<float>(m.sensor_a.y());
+    p.vp_z = static_cast<float>(m.sensor_a.z());
+  }
+  EXPECT_GT(facingAwayFromOwnSensor(m, run([](auto&) {}, nullptr, wrong)), own.size() / 5);
   auto given = std::make_shared<std::vector<Eigen::Vector3d>>(m.cloud->size(), m.sensor_b);
   for (std::size_t p = 0; p < m.first_b; ++p)
     (*given)[p] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  const auto mixed = run([&](auto& ipd) {
-    ipd.setPointViewpoints(given);
-    ipd.setViewpoint(m.sensor_a);
-  });
+  const auto mixed = run(
+      [&](auto& ipd) {
+        ipd.setPointViewpoints(given);
+        ipd.setViewpoint(m.sensor_a);
+      },
+      nullptr, wrong);
   EXPECT_EQ(facingAwayFromOwnSensor(m, mixed), facingAwayFromOwnSensor(m, own));
+  // NaN entries and no single viewpoint: scan A has no sensor, and is still meshed.
+  const auto half = run([&](auto& ipd) { ipd.setPointViewpoints(given); }, nullptr, wrong);
+  std::size_t on_a = 0;
+  for (const auto& v : half) on_a += static_cast<std::size_t>(v.vertices[0]) < m.first_b;
+  EXPECT_GT(on_a, own.size() * 2 / 5);
+  EXPECT_GT(half.size(), own.size() * 99 / 100);
 
   // Fields off and no viewpoint: the seeds decide, and scan B's wall faces the wrong way.
   const auto none = run([](auto& ipd) { ipd.setUseViewpointFields(false); });

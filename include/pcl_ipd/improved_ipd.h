@@ -163,7 +163,8 @@ public:
   void setPointViewpoints(const ViewpointsConstPtr& viewpoints) { point_viewpoints_ = viewpoints; }
   ViewpointsConstPtr getPointViewpoints() const { return point_viewpoints_; }
   /** \brief Whether a point type with viewpoint fields (pcl::PointWithViewpoint's vp_x, vp_y,
-   * vp_z) gives each point's viewpoint as setPointViewpoints() does (default true). */
+   * vp_z) gives each point's viewpoint as setPointViewpoints() does (default true). Fields left
+   * at PCL's default, 0, put every point's sensor at the origin. */
   void setUseViewpointFields(bool use) { use_viewpoint_fields_ = use; }
   bool getUseViewpointFields() const { return use_viewpoint_fields_; }
 

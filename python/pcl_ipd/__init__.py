@@ -61,7 +61,8 @@ def reconstruct(points, normals=None, k=None, theta_deg=None, *, energy=None,
     it, with no back face), outward_centre (3 numbers: seeds nothing else orients
     face away from it, not from the points' centroid).
     viewpoints: optional (N, 3), where the sensor that saw each point stood, for points merged
-    from scans taken from several places: the mesh faces its points' sensors. A row with NaN gives no vote (viewpoint, if given, votes for it instead).
+    from scans taken from several places: the mesh faces its points' sensors. A row with
+    NaN has no sensor (viewpoint, if given, stands in for it).
     progress: optional callable taking a dict (stage, done, total, triangles); return False
     to cancel.
     mesh, trusted, finished: resume growth from these faces ((M, 3) indices into points,

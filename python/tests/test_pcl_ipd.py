@@ -109,6 +109,10 @@ def test_each_point_faces_its_own_sensor():
     partial[:3000] = np.nan
     faces, _ = pcl_ipd.reconstruct(points, viewpoints=partial, viewpoint=(0.5, 0.5, 4.0))
     assert away(faces) == 0
+    # Without it they have no sensor, and are meshed all the same.
+    faces, _ = pcl_ipd.reconstruct(points, viewpoints=partial)
+    assert np.sum(faces[:, 0] < 3000) > 0.45 * len(faces)
+    assert away(faces[faces[:, 0] >= 3000]) == 0
 
 
 @pytest.mark.parametrize("call, message", [

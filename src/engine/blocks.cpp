@@ -252,6 +252,14 @@ void orientAlike(const PreparedCloud& c, const Plan& plan, std::vector<Triangle>
     for (int p = 0; p < patches; ++p)
       if (along[p] != 0) flip[p] = static_cast<char>(along[p] < 0);
   }
+  // A scan's sensors outrank even the normals, as they do at the seeds (§2, §6): a patch turned
+  // away from them would meet its neighbours with triangles the back-face rule refuses.
+  if (c.hasSensors()) {
+    std::vector<double> toward(patches, 0.0);
+    for (const Triangle& t : tris) toward[patch[t[0]]] += c.sensorVote(t[0], t[1], t[2]);
+    for (int p = 0; p < patches; ++p)
+      if (toward[p] != 0) flip[p] = static_cast<char>(toward[p] < 0);
+  }
   for (Triangle& t : tris)
     if (flip[patch[t[0]]]) {
       if (observer) observer->removed(t);

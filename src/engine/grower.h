@@ -166,7 +166,7 @@ private:
   void joinParts(const Triangle& t);
 
   bool findSeed(Triangle& seed);
-  bool seedTriangleFor(int p, Triangle& seed, bool along_plane);
+  bool seedTriangleFor(int p, Triangle& seed, bool along_plane, bool edge_on);
   void orientSeed(Triangle& seed);
   double meshVote(const Triangle& seed, const Eigen::Vector3d& n);
   void drain();
@@ -224,7 +224,9 @@ private:
 
   std::vector<int> seed_order_;
   std::size_t seed_cursor_ = 0;
-  int seed_round_ = 0; ///< findSeed(): 0 while only seeds along their plane are taken, then 1
+  /// findSeed(): 0 while only seeds along their plane are taken, then 1, then 2 for a scan's
+  /// seeds seen edge-on.
+  int seed_round_ = 0;
   std::vector<char> finished_; ///< Adoption::finished, one flag a vertex (empty: none)
   Eigen::Vector3d centroid_ = Eigen::Vector3d::Zero();
 

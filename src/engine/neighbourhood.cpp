@@ -253,6 +253,30 @@ void dropPoints(PreparedCloud& c, const std::vector<int>& points) {
   }
 }
 
+bool PreparedCloud::sensorCosine(int a, int b, int c, double& cosine) const {
+  const Eigen::Vector3d at = (pos[a] + pos[b] + pos[c]) / 3.0;
+  Eigen::Vector3d toward = Eigen::Vector3d::Zero();
+  for (const int v : {a, b, c}) {
+    const bool own = !viewpoints.empty() && viewpoints[v].allFinite();
+    if (!own && !has_viewpoint) continue;
+    const Eigen::Vector3d ray = (own ? viewpoints[v] : viewpoint) - at;
+    const double len = ray.norm();
+    if (len > 0) toward += ray / len;
+  }
+  const double len = toward.norm();
+  if (!(len > 1e-9)) return false;
+  const Eigen::Vector3d n = (pos[b] - pos[a]).cross(pos[c] - pos[a]);
+  const double area2 = n.norm();
+  cosine = area2 > 0 ? n.dot(toward) / (area2 * len) : 0.0;
+  return true;
+}
+
+double PreparedCloud::sensorVote(int a, int b, int c) const {
+  double cosine = 0;
+  if (!sensorCosine(a, b, c, cosine) || std::abs(cosine) <= kBackFace) return 0;
+  return 0.5 * (pos[b] - pos[a]).cross(pos[c] - pos[a]).norm() * cosine;
+}
+
 bool prepareCloud(const EngineInput& in, int k, PreparedCloud& out, std::string& message,
                   const ProgressCallback& progress, bool* cancelled) {
   const auto& pts = in.points;

@@ -14,8 +14,8 @@ namespace detail {
 
 /// See PreparedCloud::acrossSheets.
 constexpr double kAcrossShare = 0.75;
-/// A scan's triangle faces away from its sensors when the cosine between its normal and
-/// PreparedCloud::towardSensors is below minus this: a back face, which growth never makes.
+/// A scan's triangle faces away from its sensors when PreparedCloud::sensorCosine is below
+/// minus this: a back face, which growth never makes.
 /// Measured on the bundled LiDAR sweeps with their sensor (docs/algorithm.md §6): 0.2 to 0.4
 /// all leave under 3 % of triangles facing away; 0.3 keeps their holes and components lowest.
 constexpr double kBackFace = 0.3;
@@ -58,20 +58,16 @@ struct PreparedCloud {
 
   /// Whether the points have a sensor: Parameters::viewpoint, or some of their own.
   bool hasSensors() const { return has_viewpoint || !viewpoints.empty(); }
-  /// The mean of the unit directions from `at` to the sensors that saw a, b and c (each its own
-  /// viewpoint, else the scan's), a third for each; zero when none has one. What a scan's
-  /// triangles are turned to face (docs/algorithm.md §4 rule 10, §6).
-  Eigen::Vector3d towardSensors(int a, int b, int c, const Eigen::Vector3d& at) const {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (const int v : {a, b, c}) {
-      const bool own = !viewpoints.empty() && viewpoints[v].allFinite();
-      if (!own && !has_viewpoint) continue;
-      const Eigen::Vector3d ray = (own ? viewpoints[v] : viewpoint) - at;
-      const double len = ray.norm();
-      if (len > 0) sum += ray / len;
-    }
-    return sum / 3.0;
-  }
+  /// The cosine between the normal of (a, b, c) and the mean direction from its centre to the
+  /// sensors that saw its vertices (each its own viewpoint, else the scan's; a vertex without
+  /// one left out), in `cosine`; false when no vertex has a sensor, or they cancel out. What a
+  /// scan's seeds face, and what the back-face rule and the facing votes judge
+  /// (docs/algorithm.md §4 rule 10, §6).
+  bool sensorCosine(int a, int b, int c, double& cosine) const;
+  /// What triangle (a, b, c) says of the way its component faces its sensors: its area times
+  /// sensorCosine() where that is beyond kBackFace either way, else 0. Grazing triangles say
+  /// nothing, and growth leaves some just under the limit, whose area could outvote the rest.
+  double sensorVote(int a, int b, int c) const;
 
   const int* neighbours(int p) const { return knn.data() + static_cast<std::size_t>(p) * k; }
   int neighbourCount(int p) const { return knn_count[p]; }

@@ -320,9 +320,22 @@ PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points,
 
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
+                         const EngineCallbacks& callbacks, const NeighbourSearch& search) {
+  return resumeFromMesh(points, normals, {}, params, callbacks, search, {});
+}
+
+Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
                          const EngineCallbacks& callbacks, const NeighbourSearch& search,
                          const std::vector<Eigen::Vector3d>& viewpoints) {
   return resumeFromMesh(points, normals, {}, params, callbacks, search, viewpoints);
+}
+
+Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
+                      const Parameters& params, const EngineCallbacks& callbacks,
+                      const NeighbourSearch& search) {
+  return resumeFromMesh(points, normals, mesh, params, callbacks, search, {});
 }
 
 Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,

@@ -18,19 +18,23 @@ namespace detail {
 // surface is its highest spike: its list may fit no plane, or its nearest neighbour lie below
 // it, and a seed standing steeply across the surface has nothing to tell its way out by.
 // Within a round the cursor only moves on, so a point that fails is not tried again in it.
+// A scan's seeds seen edge-on come in a third round, and only while nothing has grown: a scan
+// that sees its surface only at grazing angles still gets a mesh.
 bool Grower::findSeed(Triangle& seed) {
-  for (; seed_round_ < 2; ++seed_round_, seed_cursor_ = 0)
+  for (; seed_round_ < 3; ++seed_round_, seed_cursor_ = 0) {
+    if (seed_round_ == 2 && (!cloud_.hasSensors() || !mesh_.triangles().empty())) break;
     for (; seed_cursor_ < seed_order_.size() && !cancelled_; ++seed_cursor_) {
       if (++work_ % kReportEvery == 0 && !reportProgress("growth")) return false;
       const int p = seed_order_[seed_cursor_];
       // Unusable: points dropped after the order was made (on a given mesh, §7).
       if (!cloud_.usable[p] || mesh_.kind(p) != VertexKind::Free) continue;
-      if (seedTriangleFor(p, seed, seed_round_ == 0)) return true;
+      if (seedTriangleFor(p, seed, seed_round_ == 0, seed_round_ == 2)) return true;
     }
+  }
   return false;
 }
 
-bool Grower::seedTriangleFor(int p, Triangle& seed, bool along_plane) {
+bool Grower::seedTriangleFor(int p, Triangle& seed, bool along_plane, bool edge_on) {
   const int* nb = cloud_.neighbours(p);
   const int count = cloud_.neighbourCount(p);
   // A point whose neighbourhood is mostly meshed is a leftover of a grown component, not the
@@ -67,10 +71,9 @@ bool Grower::seedTriangleFor(int p, Triangle& seed, bool along_plane) {
     // A scan's seed is judged the way it will face: towards its sensors (orientSeed()). One
     // seen edge-on is a sliver across a scan line, not a piece of surface (§6).
     int a = q, b = c.index;
-    if (cloud_.hasSensors()) {
-      const Eigen::Vector3d at = (pos_[p] + pos_[a] + pos_[b]) / 3.0;
-      const double facing = n.dot(cloud_.towardSensors(p, a, b, at));
-      if (std::abs(facing) < kEdgeOnSeed) continue;
+    double facing = 0;
+    if (cloud_.hasSensors() && cloud_.sensorCosine(p, a, b, facing)) {
+      if (!edge_on && std::abs(facing) < kEdgeOnSeed) continue;
       if (facing < 0) std::swap(a, b);
     }
     if (!admissible(p, a, b)) continue;
@@ -112,15 +115,12 @@ double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) {
 // Paper §III.A step 4: outward means along +z at the topmost point (here the topmost that can
 // seed along its plane). That holds for the first seed only; later seeds follow the input normals,
 // else the mesh already grown next to them, else the paper's rule, and a near-vertical seed far
-// from everything points away from the centroid.
+// from everything points away from the centroid. A scan's seeds face their sensors before all.
 void Grower::orientSeed(Triangle& seed) {
   const Eigen::Vector3d n = triangleNormal(seed[0], seed[1], seed[2]);
   double vote = 0;
-  // A scan's surface faces the sensor that saw it (docs/algorithm.md §6).
-  if (cloud_.hasSensors()) {
-    const Eigen::Vector3d at = (pos_[seed[0]] + pos_[seed[1]] + pos_[seed[2]]) / 3.0;
-    vote = n.dot(cloud_.towardSensors(seed[0], seed[1], seed[2], at));
-  }
+  // A scan's surface faces the sensor that saw it (docs/algorithm.md §6), whatever else says.
+  if (cloud_.hasSensors()) cloud_.sensorCosine(seed[0], seed[1], seed[2], vote);
   if (vote == 0 && params_.use_input_normals && !cloud_.normals.empty()) {
     const Eigen::Vector3d s =
         cloud_.normals[seed[0]] + cloud_.normals[seed[1]] + cloud_.normals[seed[2]];

@@ -25,9 +25,8 @@ bool Grower::alongSurface(int a, int b, int c) const {
 }
 
 bool Grower::facesSensors(int a, int b, int c) const {
-  if (!cloud_.hasSensors()) return true;
-  const Eigen::Vector3d at = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
-  return triangleNormal(a, b, c).dot(cloud_.towardSensors(a, b, c, at)) >= -kBackFace;
+  double cosine = 0;
+  return !cloud_.hasSensors() || !cloud_.sensorCosine(a, b, c, cosine) || cosine >= -kBackFace;
 }
 
 // Where a second sheet is near (a plate's rim), a triangle may cut across it: from one face to

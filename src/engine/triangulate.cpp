@@ -57,11 +57,9 @@ void fillStates(const detail::PreparedCloud& cloud, const detail::MeshState& mes
 }
 
 // A scan's surface faces its sensor. Growth seeds each component facing it and makes no back
-// face (§4 rule 10, §6), but joined blocks are turned as their neighbours face (§8): a whole
-// component turned over stays consistently oriented. Only triangles that clearly face towards
-// or away vote (beyond kBackFace): grazing ones say nothing, and growth leaves some at just
-// under the limit, whose area could otherwise outvote the rest. Each vertex votes for the
-// sensor that saw it. Components holding given triangles keep them as they are.
+// face (§4 rule 10, §6), and joined blocks face it too (§8); what can still face away is a
+// component grown from the sensor's other side of a vertex it shares. A whole component turned
+// over stays consistently oriented. Components holding given triangles keep them as they are.
 void faceViewpoint(const detail::PreparedCloud& c, std::size_t given, GrowthObserver* observer,
                    Result& r) {
   std::vector<double> vote(r.components, 0.0);
@@ -70,13 +68,12 @@ void faceViewpoint(const detail::PreparedCloud& c, std::size_t given, GrowthObse
     const auto& tri = r.triangles[t];
     const int part = r.part_ids[tri[0]];
     if (t < given) fixed[part] = 1;
-    const Eigen::Vector3d& a = c.pos[tri[0]];
-    const Eigen::Vector3d n = (c.pos[tri[1]] - a).cross(c.pos[tri[2]] - a);
-    const Eigen::Vector3d centroid = (a + c.pos[tri[1]] + c.pos[tri[2]]) / 3.0;
-    const Eigen::Vector3d toward = c.towardSensors(tri[0], tri[1], tri[2], centroid);
-    const double cosine = n.dot(toward); // area times the cosine
-    if (std::abs(cosine) > detail::kBackFace * n.norm()) vote[part] += cosine;
+    vote[part] += c.sensorVote(tri[0], tri[1], tri[2]);
   }
+  for (int p = 0; p < r.components; ++p)
+    if (fixed[p] && vote[p] < 0)
+      r.warnings.push_back("a given mesh faces away from the sensor; it stays as it is, and "
+                           "growth from it makes no back face (docs/algorithm.md §6)");
   std::vector<char> flip(r.components, 0);
   for (int p = 0; p < r.components; ++p) flip[p] = vote[p] < 0 && !fixed[p];
   for (auto& tri : r.triangles) {

@@ -48,8 +48,12 @@ using NeighbourSearch =
 /// Result::ok, cancelled and message.
 Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
-                         const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {},
-                         const std::vector<Eigen::Vector3d>& viewpoints = {});
+                         const EngineCallbacks& callbacks = {}, const NeighbourSearch& search = {});
+/// \brief As above, with per-point viewpoints (empty: none).
+Result reconstructPoints(const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<Eigen::Vector3d>& normals, const Parameters& params,
+                         const EngineCallbacks& callbacks, const NeighbourSearch& search,
+                         const std::vector<Eigen::Vector3d>& viewpoints);
 
 /// \brief Triangles to resume growth from, with how far they are to be trusted.
 struct GivenMesh {
@@ -86,7 +90,12 @@ struct GivenMesh {
 Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
                       const Parameters& params, const EngineCallbacks& callbacks = {},
-                      const NeighbourSearch& search = {},
-                      const std::vector<Eigen::Vector3d>& viewpoints = {});
+                      const NeighbourSearch& search = {});
+/// \brief As above, with per-point viewpoints (empty: none).
+Result resumeFromMesh(const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3d>& normals, const GivenMesh& mesh,
+                      const Parameters& params, const EngineCallbacks& callbacks,
+                      const NeighbourSearch& search,
+                      const std::vector<Eigen::Vector3d>& viewpoints);
 
 } // namespace pcl_ipd

@@ -21,12 +21,6 @@ struct EngineInput {
   int stride = 0;
   /// Optional: empty, or one per point; non-finite or zero entries are ignored.
   std::vector<Eigen::Vector3d> normals;
-  /// Optional: empty, or one per point: where the sensor that saw the point stood, in the
-  /// points' frame (clouds merged from several scans, each with its own origin). The mesh
-  /// faces the sensors of its points as Parameters::viewpoint faces one (docs/algorithm.md §6).
-  /// An entry that is not usablePosition() gives no vote; Parameters::viewpoint, when used,
-  /// votes for it instead.
-  std::vector<Eigen::Vector3d> viewpoints;
   /// Optional: triangles already made on some of the points, each counter-clockwise about its
   /// outward normal, to resume growth from (docs/algorithm.md §7). They must form an oriented
   /// edge- and vertex-manifold mesh without degenerate or intersecting triangles; they stay as
@@ -42,6 +36,12 @@ struct EngineInput {
   /// lies outside these points (a part of the cloud meshed and written before, as the tiles of
   /// docs/algorithm.md §9 are). No new triangle uses them.
   std::vector<int> mesh_finished;
+  /// Optional: empty, or one per point: where the sensor that saw the point stood, in the
+  /// points' frame (clouds merged from several scans, each with its own origin). The mesh
+  /// faces the sensors of its points as Parameters::viewpoint faces one (docs/algorithm.md §6).
+  /// An entry that is not usablePosition() gives no vote; Parameters::viewpoint, when used,
+  /// votes for it instead.
+  std::vector<Eigen::Vector3d> viewpoints;
 };
 
 /// \brief Hooks into a run.

@@ -88,7 +88,9 @@ template <typename PointInT> bool pcl::ImprovedIPD<PointInT>::prepare() {
     summary_.message = "invalid input cloud or indices";
     return false;
   }
-  const std::string bad = pcl_ipd::validateParameters(params_);
+  std::string bad = pcl_ipd::validateParameters(params_);
+  if (bad.empty() && point_viewpoints_)
+    bad = pcl_ipd::validateViewpointCount(point_viewpoints_->size(), input_->size());
   if (!bad.empty()) {
     PCL_ERROR("[pcl::%s::reconstruct] %s.\n", name, bad.c_str());
     summary_.message = bad;
@@ -220,12 +222,7 @@ void pcl::ImprovedIPD<PointInT>::run(std::vector<pcl::Vertices>& polygons) {
     params.viewpoint = input_->sensor_origin_.template head<3>().template cast<double>();
   }
   std::vector<Eigen::Vector3d> viewpoints;
-  if (point_viewpoints_) {
-    if (point_viewpoints_->size() != input_->size()) {
-      summary_.message = pcl_ipd::validateViewpointCount(point_viewpoints_->size(), input_->size());
-      PCL_ERROR("[pcl::%s::reconstruct] %s.\n", name, summary_.message.c_str());
-      return;
-    }
+  if (point_viewpoints_) { // one per point of the cloud: prepare() checked
     viewpoints.resize(n);
     for (int p = 0; p < n; ++p) viewpoints[p] = (*point_viewpoints_)[usable_[p]];
   } else if constexpr (pcl::traits::has_field<PointInT, pcl::fields::vp_x>::value) {

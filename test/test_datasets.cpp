@@ -164,8 +164,8 @@ TEST(Datasets, LidarSweeps) {
 }
 
 // Seen from their sensor (the files' VIEWPOINT, the origin), the sweeps' meshes have no back
-// face: before the rule (docs/algorithm.md §4 rule 10), 14.6 % and 50 % of their triangles
-// that are not seen edge-on faced away, pleats over noisy walls, and seeds across scan lines
+// face: before the rule (docs/algorithm.md §4 rule 10), 11.2 % and 17.4 % of their triangles
+// faced away beyond it, pleats over noisy walls, and seeds across scan lines
 // made components of one or two triangles. Measured: 0 back faces, 70 / 68 components, 239 /
 // 210 loops, 95.3 / 94.6 % of the points used (without the sensor: 66 / 87, 247 / 221).
 TEST(Datasets, LidarSweepsSeenFromTheirSensor) {

@@ -86,7 +86,8 @@ constexpr int kCheckThrew = 4;
   Measurement m;
   bool sent = false;
   try {
-    std::unique_ptr<Runner> runner = makeRunner(method, input.points);
+    std::unique_ptr<Runner> runner =
+        makeRunner(method, input.points, input.scan ? &input.sensor : nullptr);
     // Give back what the parent freed (sampling scratch) so the baseline is what is in use.
     malloc_trim(0);
     m.peak_reset = resetPeak();

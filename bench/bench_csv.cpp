@@ -163,6 +163,21 @@ const std::vector<Column>& columns() {
                                 return q.has_outward ? format("%.3f", 100.0 * q.outward_fraction)
                                                      : std::string();
                               }));
+    c.push_back(qualityColumn("back_faces_pct",
+                              "triangles of a scan facing away from its sensor beyond a cosine of "
+                              "-0.3, % (empty: the input is not a scan)",
+                              [](const Quality& q, const Row&) {
+                                return q.has_sensor ? format("%.3f", 100.0 * q.back_face_fraction)
+                                                    : std::string();
+                              }));
+    c.push_back(qualityColumn("folded_pct",
+                              "of a scan's triangles facing its sensor or away beyond a cosine of "
+                              "0.3, those facing against most of their component's, % (empty: "
+                              "the input is not a scan)",
+                              [](const Quality& q, const Row&) {
+                                return q.has_sensor ? format("%.3f", 100.0 * q.folded_fraction)
+                                                    : std::string();
+                              }));
     c.push_back(qualityColumn("dist_mean_spacings",
                               "area-weighted mean distance of the mesh to the truth, in mean "
                               "spacings (empty: no truth)",

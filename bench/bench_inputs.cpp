@@ -104,8 +104,9 @@ std::string loadFileInput(const std::string& path, Input& input) {
                                  : pcl_ipd_test::readPLY(path, raw, faces);
     if (!ok) return "cannot read '" + path + "' as " + ext;
   } else if (ext == "pcd") {
-    const std::string problem = loadPcdPoints(path, raw);
+    const std::string problem = loadPcdPoints(path, raw, &input.sensor);
     if (!problem.empty()) return problem;
+    input.scan = isScanFile(input.name);
   } else {
     return "'" + path + "': unknown extension (expected .ply, .off or .pcd)";
   }
@@ -129,6 +130,11 @@ std::string loadFileInput(const std::string& path, Input& input) {
     }
   }
   return {};
+}
+
+bool isScanFile(const std::string& base_name) {
+  return base_name == "lidar_sweep.pcd" || base_name == "lidar_sweep2.pcd" ||
+         base_name == "milk.pcd";
 }
 
 std::vector<std::string> shippedFiles() {

@@ -32,7 +32,15 @@ struct Input {
   /// For a file's mesh they are counted on it; -1 where there is no truth.
   int truth_genus = -1;
   int truth_components = -1;
+  /// One scan seen from `sensor` (isScanFile()): ipd-sensor runs on it, and every method's back
+  /// faces are counted.
+  bool scan = false;
+  Eigen::Vector3d sensor = Eigen::Vector3d::Zero();
 };
+
+/// Whether a shipped file (by base name) is one scan seen from its PCD VIEWPOINT: the LiDAR
+/// sweeps and the Kinect frame, not the merged or resampled ones.
+bool isScanFile(const std::string& base_name);
 
 /// Seeds of the samples and of their noise: fixed, so every run meshes the same points.
 constexpr std::uint64_t kSampleSeed = 1;

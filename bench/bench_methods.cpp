@@ -45,10 +45,13 @@ int g_block_points = -1;
 
 class IpdRunner : public Runner {
 public:
-  IpdRunner(const std::vector<Eigen::Vector3d>& points, bool pcl_tree, bool one_block = false)
-      : cloud_(toCloud(points)), pcl_tree_(pcl_tree), one_block_(one_block) {}
+  IpdRunner(const std::vector<Eigen::Vector3d>& points, bool pcl_tree, bool one_block = false,
+            const Eigen::Vector3d* sensor = nullptr)
+      : cloud_(toCloud(points)), pcl_tree_(pcl_tree), one_block_(one_block),
+        has_sensor_(sensor != nullptr), sensor_(sensor ? *sensor : Eigen::Vector3d::Zero()) {}
   void run() override {
     pcl::ImprovedIPD<pcl::PointXYZ> ipd; // default parameters
+    if (has_sensor_) ipd.setViewpoint(sensor_);
     if (one_block_)
       ipd.setBlockPoints(0);
     else if (g_block_points >= 0)
@@ -76,6 +79,8 @@ private:
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
   bool pcl_tree_;
   bool one_block_;
+  bool has_sensor_;
+  Eigen::Vector3d sensor_;
   std::vector<pcl::Vertices> polygons_;
   pcl_ipd::StageTimes times_;
 };
@@ -136,6 +141,8 @@ const char* methodKey(Method m) {
     return "cgal-ss";
   case Method::IpdOneBlock:
     return "ipd-1block";
+  case Method::IpdSensor:
+    return "ipd-sensor";
   }
   return "?";
 }
@@ -154,6 +161,8 @@ const char* methodName(Method m) {
     return "CGAL scale space";
   case Method::IpdOneBlock:
     return "ImprovedIPD, one block";
+  case Method::IpdSensor:
+    return "ImprovedIPD, seen from the sensor";
   }
   return "?";
 }
@@ -162,7 +171,8 @@ std::string methodDescription(Method m) {
   switch (m) {
   case Method::Ipd:
   case Method::IpdKdTree:
-  case Method::IpdOneBlock: {
+  case Method::IpdOneBlock:
+  case Method::IpdSensor: {
     const pcl_ipd::Parameters d;
     const int blocks = g_block_points >= 0 ? g_block_points : d.block_points;
     char text[480];
@@ -175,7 +185,11 @@ std::string methodDescription(Method m) {
         m == Method::IpdKdTree     ? "kNN from a `pcl::search::KdTree` given to setSearchMethod"
         : m == Method::IpdOneBlock ? "the engine's own kNN, and every cloud grown as one block "
                                      "(`block_points = 0`)"
-                                   : "no search method set (the engine's own k-d tree kNN)");
+        : m == Method::IpdSensor
+            ? "the engine's own kNN, and `setViewpoint` at the scan's PCD VIEWPOINT: seeds face "
+              "it, and no triangle faces away from it (docs/algorithm.md §4 rule 10); run on the "
+              "files that are one scan each only"
+            : "no search method set (the engine's own k-d tree kNN)");
     return text;
   }
   case Method::Gp3:
@@ -208,8 +222,8 @@ bool methodAvailable(Method m) {
 }
 
 std::vector<Method> allMethods() {
-  return {Method::Ipd,       Method::Gp3,        Method::Cgal, Method::CgalScaleSpace,
-          Method::IpdKdTree, Method::IpdOneBlock};
+  return {Method::Ipd,       Method::Gp3,         Method::Cgal,     Method::CgalScaleSpace,
+          Method::IpdKdTree, Method::IpdOneBlock, Method::IpdSensor};
 }
 
 bool methodByDefault(Method m) {
@@ -223,7 +237,8 @@ const std::vector<const char*>& stageNames() {
   return names;
 }
 
-std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>& points) {
+std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>& points,
+                                   const Eigen::Vector3d* sensor) {
   switch (m) {
   case Method::Ipd:
     return std::make_unique<IpdRunner>(points, false);
@@ -231,6 +246,9 @@ std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>&
     return std::make_unique<IpdRunner>(points, true);
   case Method::IpdOneBlock:
     return std::make_unique<IpdRunner>(points, false, true);
+  case Method::IpdSensor:
+    if (!sensor) throw std::logic_error("ipd-sensor needs a scan's sensor");
+    return std::make_unique<IpdRunner>(points, false, false, sensor);
   case Method::Gp3:
     return std::make_unique<Gp3Runner>(points);
   case Method::Cgal:

@@ -16,13 +16,14 @@ namespace pcl_ipd_bench {
 /// CgalScaleSpace: CGAL's scale-space reconstruction, whose facets are laid on the raw points.
 /// IpdOneBlock: ImprovedIPD grown as one block (block_points = 0), only on request, to show
 /// what the seams between blocks cost and what the parallel growth saves.
-enum class Method { Ipd, Gp3, Cgal, IpdKdTree, CgalScaleSpace, IpdOneBlock };
+enum class Method { Ipd, Gp3, Cgal, IpdKdTree, CgalScaleSpace, IpdOneBlock, IpdSensor };
 
 /// ImprovedIPD's block size for Ipd and IpdKdTree (setBlockPoints); below 0 keeps the library's
 /// default. Set before the runs: each runs in a forked child, which inherits it.
 void setIpdBlockPoints(int points);
 
-/// "ipd", "gp3", "cgal", "ipd-kdtree", "cgal-ss", "ipd-1block": --methods and the CSV
+/// "ipd", "gp3", "cgal", "ipd-kdtree", "cgal-ss", "ipd-1block", "ipd-sensor": --methods and the
+/// CSV
 const char* methodKey(Method m);
 const char* methodName(Method m); ///< as the report shows it
 /// How the method is run (parameters, search structure), one sentence for the report.
@@ -53,6 +54,8 @@ public:
   virtual std::vector<std::array<int, 3>> triangles() const = 0;
 };
 
-std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>& points);
+/// `sensor`: where a scan was seen from, for IpdSensor (which needs it).
+std::unique_ptr<Runner> makeRunner(Method m, const std::vector<Eigen::Vector3d>& points,
+                                   const Eigen::Vector3d* sensor = nullptr);
 
 } // namespace pcl_ipd_bench

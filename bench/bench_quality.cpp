@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 
 namespace pcl_ipd_bench {
 namespace {
@@ -74,6 +75,53 @@ void measureDistance(const Input& input, const std::vector<std::array<int, 3>>& 
 
 } // namespace
 
+namespace {
+
+// A scan's triangles against its sensor, with the library's back-face limit (docs/algorithm.md
+// §4 rule 10): those facing away as oriented, and, whatever way a component was turned, those
+// facing against most of their component's.
+void measureFacing(const Input& input, const std::vector<std::array<int, 3>>& triangles,
+                   Quality& q) {
+  q.has_sensor = true;
+  const int np = static_cast<int>(input.points.size());
+  std::vector<int> parent(input.points.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&parent](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  std::vector<int> facing(triangles.size(), 0); // +1 towards, -1 away, 0 edge-on or invalid
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& tri = triangles[t];
+    if (std::any_of(tri.begin(), tri.end(), [np](int v) { return v < 0 || v >= np; })) continue;
+    parent[root(tri[1])] = root(tri[0]);
+    parent[root(tri[2])] = root(tri[0]);
+    const Eigen::Vector3d &a = input.points[tri[0]], &b = input.points[tri[1]],
+                          &c = input.points[tri[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a), ray = input.sensor - (a + b + c) / 3.0;
+    const double limit = 0.3 * n.norm() * ray.norm();
+    facing[t] = n.dot(ray) > limit ? 1 : n.dot(ray) < -limit ? -1 : 0;
+  }
+  std::vector<long long> balance(input.points.size(), 0);
+  std::size_t away = 0, judged = 0;
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    if (facing[t] != 0) {
+      balance[root(triangles[t][0])] += facing[t];
+      away += facing[t] < 0;
+      ++judged;
+    }
+  std::size_t folded = 0;
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    if (facing[t] != 0) {
+      const long long b = balance[root(triangles[t][0])];
+      folded += b != 0 && (facing[t] > 0) != (b > 0);
+    }
+  q.back_face_fraction = triangles.empty() ? 0.0 : static_cast<double>(away) / triangles.size();
+  q.folded_fraction = judged ? static_cast<double>(folded) / judged : 0.0;
+}
+
+} // namespace
+
 Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>& triangles,
                        bool full) {
   const auto start = std::chrono::steady_clock::now();
@@ -104,6 +152,7 @@ Quality measureQuality(const Input& input, const std::vector<std::array<int, 3>>
     q.has_outward = true;
     q.outward_fraction = pcl_ipd_test::outwardFraction(input.points, triangles, input.outward);
   }
+  if (input.scan) measureFacing(input, triangles, q);
   if (input.distance) measureDistance(input, triangles, q);
   q.check_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return q;

@@ -39,6 +39,11 @@ struct Quality {
   bool clean_manifold = false; ///< MeshReport::isCleanManifold(): no defect of any kind above
   bool has_outward = false;    ///< the input knows its outward normals
   double outward_fraction = 0;
+  bool has_sensor = false;       ///< the input is a scan from a known sensor (Input::scan)
+  double back_face_fraction = 0; ///< triangles facing away from it beyond a cosine of -0.3
+  /// Of the triangles facing it or away beyond a cosine of 0.3, those facing against most of
+  /// their component's: folds, whichever way the method oriented the component.
+  double folded_fraction = 0;
   bool has_distance = false;  ///< the input has a ground truth
   double distance_mean = 0;   ///< area-weighted, in mean spacings of the input
   double distance_max = 0;    ///< in mean spacings of the input

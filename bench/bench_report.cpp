@@ -84,6 +84,9 @@ std::string qualityGlance(const Summary& s) {
     const double turned = std::min(out, 1.0 - out);
     if (turned >= 0.0005) parts.push_back(format("%.2g %% turned over", 100.0 * turned));
   }
+  // Folds of a scan's mesh against its sensor, whichever way each component was turned.
+  if (q.has_sensor && q.folded_fraction >= 0.0005)
+    parts.push_back(format("%.2g %% folded", 100.0 * q.folded_fraction));
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? ", " : "") + parts[i];
   if (q.has_distance) out += format("; d̄ %.3g", q.distance_mean);
@@ -120,6 +123,7 @@ const char* stageDescription(Method m) {
   case Method::Ipd:
   case Method::IpdKdTree:
   case Method::IpdOneBlock:
+  case Method::IpdSensor:
     return "kNN (the k-d tree and the queries), prep (cleaning, duplicates, spacing), growth, "
            "holes (closing small loops), out (conversion to PCL polygons)";
   case Method::Gp3:
@@ -175,6 +179,13 @@ void writeMeasurement(std::ostringstream& md, const Options& o) {
         "whole, bounded by a long hole: the overview gives the share that faces against the "
         "rest of its mesh as \"turned over\", from 0.05 % up, and a mesh that faces inward "
         "throughout as \"faces inward\".\n"
+     << "- Folded: on the files that are one scan each (the LiDAR sweeps, milk.pcd), of the "
+        "triangles that face the scan's sensor (its PCD VIEWPOINT) or away from it by a cosine "
+        "beyond 0.3, those facing against most of their component's: surface no sensor saw, "
+        "the mesh folded over itself, whichever way the method turned the component. In the "
+        "overview from 0.05 %; folded_pct in the CSV, and back_faces_pct for those facing away "
+        "as oriented. ImprovedIPD, seen from the sensor, is ImprovedIPD told that viewpoint "
+        "(docs/sensor_scans.md).\n"
      << "- Inputs: shapes from `test/support/shapes.h` (blue-noise samples, and where marked "
         "`random` independent uniform ones or `scan` scan lines, seed "
      << kSampleSeed

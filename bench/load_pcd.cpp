@@ -4,11 +4,15 @@
 
 namespace pcl_ipd_bench {
 
-std::string loadPcdPoints(const std::string& path, std::vector<Eigen::Vector3d>& points) {
+std::string loadPcdPoints(const std::string& path, std::vector<Eigen::Vector3d>& points,
+                          Eigen::Vector3d* origin) {
   points.clear();
   pcl::PCLPointCloud2 blob;
-  std::string problem = pcl_ipd_cli::loadCloud(path, blob);
+  pcl_ipd_cli::LoadInfo info;
+  std::string problem = pcl_ipd_cli::loadCloud(path, blob, &info);
   if (!problem.empty()) return problem;
+  const double* at = info.viewpoint.origin;
+  if (origin) *origin = Eigen::Vector3d(at[0], at[1], at[2]);
   const pcl_ipd_cli::FieldLayout layout = pcl_ipd_cli::findFields(blob);
   if (!layout.hasXYZ())
     return "'" + path + "' has no x, y and z fields (it has: " + pcl_ipd_cli::fieldNames(blob) +

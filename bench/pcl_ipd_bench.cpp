@@ -36,6 +36,7 @@ public:
     std::fprintf(stderr, "%s: %zu points, mean spacing %.4g\n", input.name.c_str(),
                  input.points.size(), input.spacing);
     for (const Method m : o_.methods) {
+      if (m == Method::IpdSensor && !input.scan) continue; // only scans have a sensor
       Row row;
       row.input = InputInfo::of(input);
       row.method = m;

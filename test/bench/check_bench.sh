@@ -67,6 +67,23 @@ else
   echo "ok: timeout reported"
 fi
 
+# A scan seen from its sensor: ipd-sensor runs on the Kinect frame only, and makes no back face.
+"$prog" --shapes sphere --sizes 2000 --noise 0 --sampling blue --repeat 1 --methods ipd,ipd-sensor \
+  --files milk.pcd --csv "$tmp/scan.csv" --markdown "$tmp/scan.md" 2>"$tmp/scan.txt"
+if ! python3 - "$tmp/scan.csv" <<'PY'; then
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+got = [(r["family"], r["method"]) for r in rows]
+assert got == [("sphere", "ipd"), ("milk.pcd", "ipd"), ("milk.pcd", "ipd-sensor")], got
+assert rows[0]["back_faces_pct"] == "", rows[0]
+assert float(rows[2]["back_faces_pct"]) == 0 and rows[2]["clean_manifold"] == "yes", rows[2]
+assert float(rows[2]["folded_pct"]) == 0, rows[2]
+print("ok: ipd-sensor on the scan; without the sensor %s %% folded" % rows[1]["folded_pct"])
+PY
+  tail -5 "$tmp/scan.txt"
+  fail=1
+fi
+
 expect_exit() { # expect_exit CODE PATTERN args...
   local want="$1" pattern="$2"
   shift 2

@@ -13,15 +13,15 @@ bool Grower::adopt(const std::vector<Triangle>& given, const Adoption& how, std:
   normals.reserve(given.size());
   for (std::size_t t = 0; t < given.size(); ++t) {
     const Triangle& tri = given[t];
-    const std::string which = "triangle " + std::to_string(t) + " of the given mesh";
+    const auto which = [t] { return "triangle " + std::to_string(t) + " of the given mesh"; };
     for (const int v : tri)
       if (v < 0 || v >= n || !cloud_.usable[v]) {
-        why = which + " uses a point that is out of range, not finite, or a copy of another";
+        why = which() + " uses a point that is out of range, not finite, or a copy of another";
         return false;
       }
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] ||
         !wellShaped(tri[0], tri[1], tri[2])) {
-      why = which + " is degenerate (an angle below the minimum triangle angle)";
+      why = which() + " is degenerate (an angle below the minimum triangle angle)";
       return false;
     }
     normals.push_back(triangleNormal(tri[0], tri[1], tri[2]));

@@ -15,6 +15,7 @@
 #include <deque>
 #include <functional>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -246,6 +247,9 @@ private:
   }
   std::vector<Candidate> candidates_;
   std::vector<int> nearby_; ///< scratch for grid queries
+  /// planeNormal() of vertices without a surface normal, fitted once each: the fan test asks
+  /// for them on every candidate at the vertex.
+  mutable std::unordered_map<int, Eigen::Vector3d> fitted_normals_;
 
   int components_ = 0;
   std::size_t used_ = 0;

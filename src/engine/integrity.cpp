@@ -243,28 +243,30 @@ bool IntegrityChecker::clear(int a, int b, int c, const IndexedTriangle* extra,
   for (int id : ids_) {
     if (!mesh_.alive(id)) continue;
     const Triangle& o = mesh_.triangles()[id];
-    const IndexedTriangle other = make(o[0], o[1], o[2]);
-    bool near = true, deep = true;
-    Vec olo = other.p[0], ohi = other.p[0];
-    for (int s = 0; s < 3; ++s) {
-      const Vec d = other.p[s] - t.p[0];
-      near = near && std::abs(d.dot(n)) < reach;
-      deep = deep && std::abs(d.dot(n)) < depth;
-      pu[s] = {d.dot(u), d.dot(w)};
-      olo = olo.cwiseMin(other.p[s]);
-      ohi = ohi.cwiseMax(other.p[s]);
-    }
+    const Vec* q[3] = {&pos_[o[0]], &pos_[o[1]], &pos_[o[2]]};
+    double height = 0;
+    for (int s = 0; s < 3; ++s) height = std::max(height, std::abs((*q[s] - t.p[0]).dot(n)));
     // Only a nearly parallel (or antiparallel) neighbour can stack: across a crease the faces
     // of the other side project onto this triangle too, and are no fold.
     // Farther off, within the gap to a second sheet, only a neighbour facing the same way is a
     // fold: two sheets of one surface face apart (a plate) or towards each other (a room's
     // walls), never the same way, unless the mesh has stepped from one to the other.
-    const double facing = mesh_.normal(id).dot(n);
-    const bool stacks = (near && std::abs(facing) >= kStackCos) || (deep && facing >= kStackCos);
-    if (stacks && overlap2D(pt, pu, 1e-6 * size)) return false;
+    if (height < depth) {
+      const double facing = mesh_.normal(id).dot(n);
+      const bool stacks = (height < reach && std::abs(facing) >= kStackCos) || facing >= kStackCos;
+      if (stacks) {
+        for (int s = 0; s < 3; ++s) {
+          const Vec d = *q[s] - t.p[0];
+          pu[s] = {d.dot(u), d.dot(w)};
+        }
+        if (overlap2D(pt, pu, 1e-6 * size)) return false;
+      }
+    }
+    const Vec olo = q[0]->cwiseMin(*q[1]).cwiseMin(*q[2]);
+    const Vec ohi = q[0]->cwiseMax(*q[1]).cwiseMax(*q[2]);
     const bool boxes_meet =
         (olo.array() <= meet_hi.array()).all() && (ohi.array() >= meet_lo.array()).all();
-    if (boxes_meet && trianglesConflict(t, other)) return false;
+    if (boxes_meet && trianglesConflict(t, make(o[0], o[1], o[2]))) return false;
   }
   return true;
 }

@@ -5,6 +5,7 @@
 #include <pcl_ipd/engine/nearest_neighbours.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <numeric>
@@ -26,7 +27,6 @@ struct Node {
 struct Hit {
   double d2;
   int index;
-  bool operator<(const Hit& o) const { return d2 < o.d2 || (d2 == o.d2 && index < o.index); }
 };
 
 class KdTree {
@@ -40,37 +40,66 @@ public:
     if (!items.empty()) build(items, 0, static_cast<int>(items.size()));
     order_.resize(items.size());
     sorted_.resize(items.size());
+    slot_.resize(items.size());
     for (std::size_t s = 0; s < items.size(); ++s) {
       order_[s] = items[s].index;
       sorted_[s] = items[s].p;
+      slot_[items[s].index] = static_cast<int>(s);
     }
   }
 
   /// Point indices in leaf order: neighbouring entries are close in space.
   const std::vector<int>& order() const { return order_; }
 
-  /// The k nearest points to p other than the point `self`, into hits (size k), sorted.
+  /// The k nearest points to p other than the point `self` (-1: none), into hits (size k),
+  /// sorted.
   int query(const Eigen::Vector3d& p, int self, int k, Hit* hits) const {
-    Query q{p, self, k, hits, 0};
-    double offset[3] = {0, 0, 0};
-    search(0, 0.0, offset, q);
-    return q.count;
+    return search(p, self >= 0 ? slot_[self] : -1, k, hits);
   }
 
   /// The k nearest points to sorted position s other than itself, into hits (size k), sorted.
-  int query(int s, int k, Hit* hits) const { return query(sorted_[s], order_[s], k, hits); }
+  /// `beyond2`, when finite, is a squared distance known to exceed that of the k-th nearest:
+  /// the search starts pruning with it instead of waiting for k hits. The answer is the same.
+  int query(int s, int k, Hit* hits,
+            double beyond2 = std::numeric_limits<double>::infinity()) const {
+    return search(sorted_[s], s, k, hits, beyond2);
+  }
+
+  /// A squared distance beyond the k-th nearest of sorted position t, from the k-th nearest
+  /// distance of position s (found `found` of k): within it lie s and its k hits (triangle
+  /// inequality), widened against rounding. Infinite when that says nothing.
+  double boundFrom(int s, int found, int k, const Hit* hits, int t) const {
+    if (found < k || k == 0) return std::numeric_limits<double>::infinity();
+    const double r = (std::sqrt(hits[k - 1].d2) + (sorted_[t] - sorted_[s]).norm()) * (1 + 1e-9);
+    return r > 0 ? r * r : std::numeric_limits<double>::infinity();
+  }
 
 private:
+  // While searching, hits hold sorted positions, so that a leaf scan reads no index unless two
+  // distances tie; the point indices replace them at the end.
   struct Query {
     Eigen::Vector3d p;
     int self;
     int k;
     Hit* hits;
     int count;
-    double worst() const {
-      return count < k ? std::numeric_limits<double>::infinity() : hits[k - 1].d2;
-    }
+    double beyond2; // no hit lies farther (squared), k of them lie nearer
+    double worst() const { return count < k ? beyond2 : hits[k - 1].d2; }
   };
+
+  // Equal distances rank by point index, whatever the tree's layout.
+  bool before(double d2, int s, const Hit& h) const {
+    return d2 < h.d2 || (d2 == h.d2 && order_[s] < order_[h.index]);
+  }
+
+  int search(const Eigen::Vector3d& p, int self, int k, Hit* hits,
+             double beyond2 = std::numeric_limits<double>::infinity()) const {
+    Query q{p, self, k, hits, 0, beyond2};
+    double offset[3] = {0, 0, 0};
+    search(0, 0.0, offset, q);
+    for (int e = 0; e < q.count; ++e) hits[e].index = order_[hits[e].index];
+    return q.count;
+  }
 
   struct Item {
     Eigen::Vector3d p;
@@ -115,16 +144,15 @@ private:
     const Node& node = nodes_[id];
     if (node.dim < 0) {
       for (int s = node.a; s < node.b; ++s) {
-        const int index = order_[s];
-        if (index == q.self) continue;
-        const Hit h{(sorted_[s] - q.p).squaredNorm(), index};
-        if (q.count == q.k && !(h < q.hits[q.k - 1])) continue;
+        if (s == q.self) continue;
+        const double d2 = (sorted_[s] - q.p).squaredNorm();
+        if (d2 > q.beyond2 || (q.count == q.k && !before(d2, s, q.hits[q.k - 1]))) continue;
         int at = q.count < q.k ? q.count++ : q.k - 1;
-        while (at > 0 && h < q.hits[at - 1]) {
+        while (at > 0 && before(d2, s, q.hits[at - 1])) {
           q.hits[at] = q.hits[at - 1];
           --at;
         }
-        q.hits[at] = h;
+        q.hits[at] = {d2, s};
       }
       return;
     }
@@ -143,7 +171,8 @@ private:
     }
   }
 
-  std::vector<int> order_;
+  std::vector<int> order_; // point index at each sorted position
+  std::vector<int> slot_;  // sorted position of each point
   std::vector<Eigen::Vector3d> sorted_;
   std::vector<Node> nodes_;
 };
@@ -242,11 +271,16 @@ bool nearestNeighbours(const std::vector<Eigen::Vector3d>& points, int k,
 #endif
     {
       std::vector<Hit> hits(k);
+      int last = -1, last_found = 0; // this thread's previous query, next to this one in space
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
       for (int s = begin; s < end; ++s) {
-        const int found = tree.query(s, k, hits.data());
+        const double beyond2 = last < 0 ? std::numeric_limits<double>::infinity()
+                                        : tree.boundFrom(last, last_found, k, hits.data(), s);
+        const int found = tree.query(s, k, hits.data(), beyond2);
+        last = s;
+        last_found = found;
         int* dst = neighbours.data() + static_cast<std::size_t>(order[s]) * k;
         for (int e = 0; e < found; ++e) dst[e] = hits[e].index;
         crowded[order[s]] = found == k && hits[k - 1].d2 == 0;

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <new>
@@ -287,34 +288,61 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
 
 } // namespace
 
+namespace {
+
+// A hash of a position's bit pattern, with -0 made +0 so that equal points hash alike.
+std::uint64_t positionHash(const Eigen::Vector3d& p) {
+  std::uint64_t h = 0x9E3779B97F4A7C15ULL;
+  for (int d = 0; d < 3; ++d) {
+    const double v = p[d] + 0.0;
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h = (h ^ bits) * 0xFF51AFD7ED558CCDULL;
+    h ^= h >> 32;
+  }
+  return h;
+}
+
+} // namespace
+
 PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points,
                                     const std::vector<char>* pinned) {
   PointSelection sel;
-  std::vector<int> order;
-  order.reserve(points.size());
-  for (std::size_t p = 0; p < points.size(); ++p) {
-    if (usablePosition(points[p]))
-      order.push_back(static_cast<int>(p));
-    else
-      ++sel.non_finite;
+  const std::size_t n = points.size();
+  std::vector<char> usable(n, 0);
+  std::size_t count = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    usable[p] = usablePosition(points[p]);
+    count += usable[p];
   }
-  const auto before = [&points, pinned](int a, int b) {
-    const Eigen::Vector3d &u = points[a], &v = points[b];
-    if (u.x() != v.x()) return u.x() < v.x();
-    if (u.y() != v.y()) return u.y() < v.y();
-    if (u.z() != v.z()) return u.z() < v.z();
-    if (pinned && (*pinned)[a] != (*pinned)[b]) return (*pinned)[a] > (*pinned)[b];
-    return a < b;
+  sel.non_finite = n - count;
+  // One pass with an open-addressing table finds the copies (a sort costs a third of a second
+  // at a million points). Pinned points go in first, each set in ascending index, so the first
+  // of a set of copies to arrive is the one kept.
+  std::size_t size = 16;
+  while (size < 2 * count) size <<= 1;
+  std::vector<int> table(size, -1);
+  std::vector<char> kept(n, 0);
+  const auto insert = [&](int p) {
+    for (std::size_t slot = positionHash(points[p]) & (size - 1);; slot = (slot + 1) & (size - 1)) {
+      const int q = table[slot];
+      if (q < 0) {
+        table[slot] = p;
+        kept[p] = 1;
+        return;
+      }
+      if (points[q] == points[p]) {
+        ++sel.duplicates;
+        return;
+      }
+    }
   };
-  std::sort(order.begin(), order.end(), before);
-  sel.kept.reserve(order.size());
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    if (i > 0 && points[order[i]] == points[order[i - 1]])
-      ++sel.duplicates; // the group's first (pinned, else lowest index) is the one kept
-    else
-      sel.kept.push_back(order[i]);
-  }
-  std::sort(sel.kept.begin(), sel.kept.end());
+  for (int pass = 0; pass < (pinned ? 2 : 1); ++pass)
+    for (std::size_t p = 0; p < n; ++p)
+      if (usable[p] && (!pinned || ((*pinned)[p] != 0) == (pass == 0))) insert(static_cast<int>(p));
+  sel.kept.reserve(count - sel.duplicates);
+  for (std::size_t p = 0; p < n; ++p)
+    if (kept[p]) sel.kept.push_back(static_cast<int>(p));
   return sel;
 }
 

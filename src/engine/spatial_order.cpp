@@ -8,20 +8,6 @@
 
 namespace pcl_ipd {
 namespace detail {
-namespace {
-
-// The 21 low bits of v, spread to every third bit.
-std::uint64_t spread(std::uint64_t v) {
-  v &= 0x1FFFFF;
-  v = (v | v << 32) & 0x1F00000000FFFFULL;
-  v = (v | v << 16) & 0x1F0000FF0000FFULL;
-  v = (v | v << 8) & 0x100F00F00F00F00FULL;
-  v = (v | v << 4) & 0x10C30C30C30C30C3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
-
-} // namespace
 
 SpatialOrder mortonOrder(const std::vector<Eigen::Vector3d>& points) {
   const int n = static_cast<int>(points.size());
@@ -39,9 +25,8 @@ SpatialOrder mortonOrder(const std::vector<Eigen::Vector3d>& points) {
     std::uint64_t code = std::numeric_limits<std::uint64_t>::max();
     if (usablePosition(points[p])) {
       const Eigen::Vector3d q = (points[p] - lo) * scale;
-      code = spread(static_cast<std::uint64_t>(q.x())) |
-             spread(static_cast<std::uint64_t>(q.y())) << 1 |
-             spread(static_cast<std::uint64_t>(q.z())) << 2;
+      code = mortonCode(static_cast<std::uint64_t>(q.x()), static_cast<std::uint64_t>(q.y()),
+                        static_cast<std::uint64_t>(q.z()));
     }
     keys[p] = {code, p};
   }
@@ -75,6 +60,10 @@ EngineInput toWorkingOrder(EngineInput in, const SpatialOrder& o) {
   }
   in.viewpoints = {};
   w.neighbours.resize(static_cast<std::size_t>(n) * stride);
+  // Reads scattered over the whole table: at a million points the threads share the wait.
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
   for (int p = 0; p < n; ++p) {
     const int* src = in.neighbours.data() + static_cast<std::size_t>(o.order[p]) * stride;
     int* dst = w.neighbours.data() + static_cast<std::size_t>(p) * stride;

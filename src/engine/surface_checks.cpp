@@ -102,8 +102,13 @@ bool cornersOverlap(const Corner& x, const Corner& y) {
 Eigen::Vector3d Grower::planeNormal(int v) const {
   const Eigen::Vector3d& s = cloud_.surface_normals[v];
   if (s.squaredNorm() > 0) return s;
+  const auto known = fitted_normals_.find(v);
+  if (known != fitted_normals_.end()) return known->second;
   const PlaneFit fit = listPlane(cloud_, v);
-  return fit.variation <= kCreaseVariation ? fit.normal : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d n =
+      fit.variation <= kCreaseVariation ? fit.normal : Eigen::Vector3d::Zero();
+  fitted_normals_.emplace(v, n);
+  return n;
 }
 
 // At a vertex whose neighbourhood is planar, the fan of triangles must stay a fan when seen

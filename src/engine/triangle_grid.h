@@ -26,30 +26,29 @@ public:
 
 private:
   static constexpr int kLevels = 24;
+  /// A filed triangle with its box in floats, rounded outwards so that it stays conservative.
+  /// The box travels with the link: a query walks a cell's chain and rejects most entries on
+  /// their box, so each entry should cost one cache line, not three.
   struct Node {
     int id;
     int next;
+    float lo[3], hi[3];
   };
   struct Level {
     double cell = 0;
-    std::vector<int> ids; // everything at this level, for queries that span more cells
+    std::vector<int> nodes; // everything at this level, for queries that span more cells
   };
-  std::size_t bucket(int level, std::int64_t x, std::int64_t y, std::int64_t z) const;
+  /// The bucket of the cell with Morton code `code` (mortonCode()) at `level`.
+  std::size_t bucket(int level, std::uint64_t code) const;
   std::int64_t cellOf(double v, int level) const;
-  inline void take(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+  inline void take(const Node& node, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                    std::vector<int>& ids);
 
   std::size_t mask_;
   std::vector<int> head_;
   std::vector<Node> nodes_;
   Level levels_[kLevels];
-  /// Per triangle id: its box in floats, rounded outwards, so that it stays conservative at
-  /// half the memory of doubles.
-  struct Box {
-    float lo[3], hi[3];
-  };
-  std::vector<Box> boxes_;
-  std::vector<std::uint32_t> stamp_;
+  std::vector<std::uint32_t> stamp_; // per triangle id: the query that last took it
   std::uint32_t now_ = 0;
 };
 

@@ -21,7 +21,7 @@ struct PointSelection {
   std::size_t duplicates = 0; ///< finite points identical to a kept one
 };
 
-/// \brief Drops unusable points (see usablePosition()) and exact copies in O(n log n): copies must
+/// \brief Drops unusable points (see usablePosition()) and exact copies in O(n): copies must
 /// go before the neighbour search, because a list crowded with them hides the real neighbours, and
 /// a k-d tree over thousands of identical points answers every query by visiting all of them.
 ///

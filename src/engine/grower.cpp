@@ -28,18 +28,20 @@ Grower::Grower(const PreparedCloud& cloud, const Parameters& params,
   mesh_.reserve(2 * cloud.usable_count + 64);
   const int n = static_cast<int>(pos_.size());
   // Paper §III.A step 1: the topmost point first; the index breaks ties deterministically.
-  std::vector<double> height(n, 0.0);
+  // Sorted as (height, index) pairs: a sort that looked the heights up by index would miss the
+  // cache on every comparison of a large cloud.
+  std::vector<std::pair<double, int>> by_height;
+  by_height.reserve(cloud.usable_count);
   for (int p = 0; p < n; ++p)
     if (cloud.usable[p]) {
-      seed_order_.push_back(p);
-      height[p] = pos_[p].dot(params_.up);
+      by_height.emplace_back(-pos_[p].dot(params_.up), p);
       centroid_ += pos_[p];
     }
-  centroid_ /= static_cast<double>(std::max<std::size_t>(1, seed_order_.size()));
+  centroid_ /= static_cast<double>(std::max<std::size_t>(1, by_height.size()));
   if (cloud.has_outward_centre) centroid_ = cloud.outward_centre;
-  std::sort(seed_order_.begin(), seed_order_.end(), [&](int a, int b) {
-    return height[a] > height[b] || (height[a] == height[b] && a < b);
-  });
+  std::sort(by_height.begin(), by_height.end());
+  seed_order_.reserve(by_height.size());
+  for (const auto& h : by_height) seed_order_.push_back(h.second);
 }
 
 Eigen::Vector3d Grower::triangleNormal(int a, int b, int c) const {

@@ -15,6 +15,8 @@ using Vec = Eigen::Vector3d;
 // Relative tolerance of every predicate below: distances are compared with kTol times the
 // size of the configuration, never with an absolute number.
 constexpr double kTol = 1e-9;
+// Edge planes separate two triangles only by this many times the tolerance.
+constexpr double kSeparationMargin = 16;
 // Triangles within 45 degrees of parallel count as stacked when they overlap along the normal.
 constexpr double kStackCos = 0.7071067811865476;
 
@@ -129,6 +131,33 @@ bool strictlyOneSide(const Vec a[3], const Vec b[3], const int skip[3], int skip
   return above == 0 || below == 0;
 }
 
+// The plane through an edge of triangle `a`, square to it, has `a` on one side and the vertices
+// of `b` farther than `margin` on the other: they can meet only in what they share, which must
+// then be that edge's ends. Coplanar neighbours (a flat face, every triangle in one plane) fail
+// the plane test above; this settles them without the exact edge tests.
+bool edgeSeparates(const Vec a[3], const Vec b[3], const int a_shared[3], const int b_shared[3],
+                   int shared, double margin) {
+  const Vec n = (a[1] - a[0]).cross(a[2] - a[0]);
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    bool on_edge = true;
+    for (int s = 0; s < shared; ++s) on_edge = on_edge && a_shared[s] != k;
+    if (!on_edge) continue;
+    const Vec m = n.cross(a[j] - a[i]); // towards a[k] for a counter-clockwise a
+    const double len = m.norm(), inner = m.dot(a[k] - a[i]);
+    if (!(len > 0) || inner == 0) continue;
+    const double out = inner > 0 ? -1.0 : 1.0;
+    bool apart = true;
+    for (int v = 0; v < 3 && apart; ++v) {
+      bool listed = false;
+      for (int s = 0; s < shared; ++s) listed = listed || b_shared[s] == v;
+      apart = listed || out * m.dot(b[v] - a[i]) > margin * len;
+    }
+    if (apart) return true;
+  }
+  return false;
+}
+
 } // namespace
 
 bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
@@ -154,6 +183,11 @@ bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
   // the other's plane, the two can meet only in what they share. On curved or noisy surfaces
   // this settles almost every neighbour pair before the exact edge tests below.
   if (strictlyOneSide(tp, up, us, shared, tol) || strictlyOneSide(up, tp, ts, shared, tol))
+    return false;
+  // Well clear of the exact tests' tolerance, so that what they would call touching is left to
+  // them.
+  if (shared < 2 && (edgeSeparates(tp, up, ts, us, shared, kSeparationMargin * tol) ||
+                     edgeSeparates(up, tp, us, ts, shared, kSeparationMargin * tol)))
     return false;
   if (shared == 2) {
     // Planes through a common edge meet only there unless they coincide and fold over.

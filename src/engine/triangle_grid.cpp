@@ -46,13 +46,19 @@ TriangleGrid::TriangleGrid(double base, std::size_t expected) {
   }
 }
 
-// Buckets follow the cells' Morton codes, so that the cells of a query, and those the growing
-// front fills one after the other, share cache lines; a hash that scattered them cost a miss
-// per cell, half the run's time in the join of blocks. Cells a table's span apart share
-// buckets, which the chains' boxes sort out. Each level starts at an offset of its own.
+// Cells near each other share cache lines: the buckets of each block of 4 x 4 x 4 cells (64
+// consecutive Morton codes) lie together, so that the cells of a query, and those the growing
+// front fills one after the other, cost a few misses, not one each (a hash that scattered them
+// took half the run's time in the join of blocks). The blocks themselves are hashed: with the
+// code's low bits alone, a plane along two axes (a wall, a floor, a cube's face) would fill a
+// fraction of the table, in long chains. Each level hashes apart.
 std::size_t TriangleGrid::bucket(int level, std::uint64_t code) const {
-  return static_cast<std::size_t>(
-      (code + static_cast<std::uint64_t>(level) * 0x9E3779B97F4A7C15ULL) & mask_);
+  constexpr int kBlockBits = 6;
+  std::uint64_t h =
+      ((code >> kBlockBits) + static_cast<std::uint64_t>(level) * 0x632BE59BD9B4E019ULL) *
+      0x9E3779B97F4A7C15ULL;
+  h ^= h >> 29;
+  return static_cast<std::size_t>((h << kBlockBits | (code & ((1u << kBlockBits) - 1))) & mask_);
 }
 
 std::int64_t TriangleGrid::cellOf(double v, int level) const {

@@ -171,6 +171,31 @@ TEST_P(Conflict, SharedVertex) {
       trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(0.3, 0.3, 0), Vec(0.3, 0.3, 1))));
 }
 
+// Coplanar neighbours (a flat face, as on a cube or a wall): told apart by an edge's plane when
+// clear of each other, by the exact tests when they touch.
+TEST_P(Conflict, CoplanarNeighbours) {
+  const auto base = t(0, 1, 2, Vec(0, 0, 0), Vec(1, 0, 0), Vec(0, 1, 0));
+  // Across an edge with a gap, with none (along the edge's line), and with a gap below the
+  // tolerance, which counts as touching.
+  EXPECT_FALSE(
+      trianglesConflict(base, t(3, 4, 5, Vec(0.2, -1e-3, 0), Vec(0.8, -1e-3, 0), Vec(0.5, -1, 0))));
+  EXPECT_TRUE(trianglesConflict(base, t(3, 4, 5, Vec(0.2, 0, 0), Vec(0.8, 0, 0), Vec(0.5, -1, 0))));
+  EXPECT_TRUE(trianglesConflict(
+      base, t(3, 4, 5, Vec(0.2, -1e-13, 0), Vec(0.8, -1e-13, 0), Vec(0.5, -1, 0))));
+  // Beyond the hypotenuse, clear of it and on it.
+  EXPECT_FALSE(trianglesConflict(base, t(3, 4, 5, Vec(1, 0.1, 0), Vec(1, 1, 0), Vec(0.1, 1, 0))));
+  EXPECT_TRUE(
+      trianglesConflict(base, t(3, 4, 5, Vec(0.9, 0.1, 0), Vec(1, 1, 0), Vec(0.1, 0.9, 0))));
+  // A shared vertex: a sector beside this one, and one whose edge runs along this one's edge
+  // past its end (a T-junction, not a shared edge).
+  EXPECT_FALSE(
+      trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(-1, 0.5, 0), Vec(-1, -0.5, 0))));
+  EXPECT_TRUE(trianglesConflict(base, t(0, 3, 4, Vec(0, 0, 0), Vec(-1, 1, 0), Vec(0, 2, 0))));
+  // Symmetric, whichever is asked first.
+  const auto apart = t(3, 4, 5, Vec(0.2, -1e-3, 0), Vec(0.8, -1e-3, 0), Vec(0.5, -1, 0));
+  EXPECT_EQ(trianglesConflict(base, apart), trianglesConflict(apart, base));
+}
+
 INSTANTIATE_TEST_SUITE_P(Scales, Conflict,
                          ::testing::Values(std::make_pair(1.0, 0.0), std::make_pair(1.0, 1e5),
                                            std::make_pair(1e-6, 0.0), std::make_pair(1e-6, 3.0)));

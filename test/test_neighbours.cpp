@@ -72,6 +72,19 @@ TEST(NearestNeighbours, FlatCollinearDuplicatedAndClustered) {
   expectExact(clusters, 30);
 }
 
+// Distances whose squares are subnormal: a search that pruned with a bound carried over from
+// the previous query lost neighbours there (the bound's widening is relative, their rounding
+// absolute).
+TEST(NearestNeighbours, SubnormalDistancesListEveryNeighbour) {
+  std::vector<Vec> row;
+  for (int i = 0; i < 4; ++i) row.push_back(Vec(i * 1e-162, 0, 0));
+  expectExact(row, 3);
+  std::mt19937_64 rng(11);
+  std::vector<Vec> tiny(2000);
+  for (Vec& v : tiny) v = Vec(uniform(rng), uniform(rng), uniform(rng)) * 1e-160;
+  expectExact(tiny, 30);
+}
+
 // More copies than k, spread over several leaves: each copy must list the lowest-index others,
 // or the engine cannot tell which copy to keep (a LiDAR sweep's 5,032 no-return points at the
 // origin kept thousands of copies).

@@ -184,8 +184,8 @@ bool trianglesConflict(const IndexedTriangle& t, const IndexedTriangle& u) {
   // this settles almost every neighbour pair before the exact edge tests below.
   if (strictlyOneSide(tp, up, us, shared, tol) || strictlyOneSide(up, tp, ts, shared, tol))
     return false;
-  // Well clear of the exact tests' tolerance, so that what they would call touching is left to
-  // them.
+  // Beyond the margin the triangles are apart, whatever the exact tests' tolerance (which errs
+  // towards meeting: near-collinear edges within it count as crossing); within it they decide.
   if (shared < 2 && (edgeSeparates(tp, up, ts, us, shared, kSeparationMargin * tol) ||
                      edgeSeparates(up, tp, us, ts, shared, kSeparationMargin * tol)))
     return false;

@@ -15,6 +15,8 @@ namespace {
 
 // Small leaves keep the scans short; below ~8 the extra descent costs more than it saves.
 constexpr int kLeafSize = 12;
+// Below this distance a bound from the previous query is not trusted (KdTree::boundFrom).
+constexpr double kLeastBound = 1e-140;
 // Queries between two progress reports.
 constexpr int kChunk = 16384;
 
@@ -71,7 +73,9 @@ public:
   double boundFrom(int s, int found, int k, const Hit* hits, int t) const {
     if (found < k || k == 0) return std::numeric_limits<double>::infinity();
     const double r = (std::sqrt(hits[k - 1].d2) + (sorted_[t] - sorted_[s]).norm()) * (1 + 1e-9);
-    return r > 0 ? r * r : std::numeric_limits<double>::infinity();
+    // The widening is relative: squares near the subnormal range round in absolute steps
+    // larger than it, so there (distances below ~1e-140) no bound is used.
+    return r > kLeastBound ? r * r : std::numeric_limits<double>::infinity();
   }
 
 private:

@@ -184,7 +184,7 @@ Result run(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
 
   auto t0 = Clock::now();
   PointSelection sel = selectDistinctPoints(points, mesh.empty() ? nullptr : &pinned);
-  // The sort takes a while on large clouds: a cancel asked for meanwhile is honoured here.
+  // The selection takes a while on large clouds: a cancel asked for meanwhile is honoured here.
   if (callbacks.progress) {
     Progress pr;
     pr.stage = "neighbours";
@@ -300,7 +300,10 @@ std::uint64_t positionHash(const Eigen::Vector3d& p) {
     h = (h ^ bits) * 0xFF51AFD7ED558CCDULL;
     h ^= h >> 32;
   }
-  return h;
+  // Every bit reaches the low ones the table uses (clouds may vary in one coordinate only).
+  h ^= h >> 29;
+  h *= 0xC4CEB9FE1A85EC53ULL;
+  return h ^ (h >> 32);
 }
 
 } // namespace

@@ -97,6 +97,8 @@ double Grower::meshVote(const Triangle& seed, const Eigen::Vector3d& n) {
   for (int v : seed) reach2 = std::max(reach2, cloud_.reach2[v]);
   const Eigen::Vector3d half = Eigen::Vector3d::Constant(std::sqrt(reach2));
   grid_.query(c - half, c + half, nearby_);
+  // Summed in id order, so that the vote does not follow the grid's layout.
+  std::sort(nearby_.begin(), nearby_.end());
   double vote = 0;
   for (const int t : nearby_) {
     if (!mesh_.alive(t)) continue;

@@ -25,8 +25,8 @@ struct PointSelection {
 /// go before the neighbour search, because a list crowded with them hides the real neighbours, and
 /// a k-d tree over thousands of identical points answers every query by visiting all of them.
 ///
-/// Of a set of copies, one with `pinned` set (if `pinned` is given, one entry per point) is kept
-/// before the others: the vertices of a given mesh.
+/// Of a set of copies, one with `pinned` non-zero (if `pinned` is given, one entry per point) is
+/// kept before the others: the vertices of a given mesh.
 PointSelection selectDistinctPoints(const std::vector<Eigen::Vector3d>& points,
                                     const std::vector<char>* pinned = nullptr);
 
